@@ -1,0 +1,8 @@
+add_library(orient_sim
+  placeholder.cpp
+)
+add_library(orient::sim ALIAS orient_sim)
+set_target_properties(orient_sim PROPERTIES EXPORT_NAME sim VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR})
+target_link_libraries(orient_sim PUBLIC orient PRIVATE fmt::fmt)
+orient_target_defaults(orient_sim)
