@@ -5,6 +5,7 @@ add_library(orient
   core/camera.cpp
   core/depth_frame.cpp
   core/error.cpp
+  core/kalman.cpp
 )
 add_library(orient::orient ALIAS orient)
 set_target_properties(orient PROPERTIES EXPORT_NAME orient VERSION ${PROJECT_VERSION}

@@ -6,5 +6,6 @@
 #include "orient/camera.hpp"
 #include "orient/depth_frame.hpp"
 #include "orient/error.hpp"
+#include "orient/kalman.hpp"
 #include "orient/labels.hpp"
 #include "orient/results.hpp"
