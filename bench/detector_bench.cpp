@@ -1,0 +1,123 @@
+// Detector and box tracker on a 640x480 synthetic frame with one person, on one core:
+// depth-guided search vs the multi-scale pyramid (size-checked and fully blind), the tracker's
+// update, and OpenCV's HOGDescriptor default people detector on the same frame as the peer.
+// The target: detector + tracker under 2 ms per frame and at least 20x faster than the peer.
+// Run: build/bench/orient_bench --benchmark_filter='Detect|Tracker|OpenCv'
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <opencv2/objdetect.hpp>
+
+#include "../tests/support/trained_detector.hpp"
+#include "orient/detector.hpp"
+#include "orient/tracker.hpp"
+
+namespace {
+
+using namespace orient;
+
+// The scene and the model are built once: a model trained on the synthetic scenes of the tests
+// (the detector's cost does not depend on what the weights are), one person at 2.5 m.
+struct Fixture {
+  Camera camera = synth::camera(640, 480);
+  DetectorModel model = synth::train_small_detector().model;
+  synth::Rendered scene = [this] {
+    synth::Scene s;
+    synth::add_floor(s);
+    synth::add_wall(s, 5.0);
+    synth::add_person(s, 0.3, 2.5, 30.0);
+    return synth::render(s, camera);
+  }();
+
+  // Called before each benchmark's timed loop: training is not timed, and OpenCV runs on one
+  // thread, for orient and for the peer alike.
+  static const Fixture& get() {
+    cv::setNumThreads(1);
+    static const Fixture f;
+    return f;
+  }
+};
+
+void run_detector(benchmark::State& state, const HogDepthDetectorParams& params) {
+  const Fixture& f = Fixture::get();
+  const auto detector = HogDepthDetector::create(params, f.model);
+  std::size_t found = 0;
+  for (auto _ : state) {
+    const std::vector<Detection> d = detector->detect(f.scene.frame, f.camera);
+    found = d.size();
+    benchmark::DoNotOptimize(d.data());
+  }
+  state.counters["found"] = static_cast<double>(found);
+  state.counters["windows"] =
+      static_cast<double>(detector->score_windows(f.scene.frame, f.camera).size());
+}
+
+void BM_DetectDepthGuided(benchmark::State& state) { run_detector(state, {}); }
+
+void BM_DetectMultiscale(benchmark::State& state) {
+  HogDepthDetectorParams p;
+  p.search = SearchMode::multiscale;
+  run_detector(state, p);
+}
+
+void BM_DetectMultiscaleBlind(benchmark::State& state) {
+  HogDepthDetectorParams p;
+  p.search = SearchMode::multiscale;
+  p.multiscale_check_size = false;
+  run_detector(state, p);
+}
+
+// The tracker's update with state.range(0) people walking across the view.
+void BM_TrackerUpdate(benchmark::State& state) {
+  const Fixture& f = Fixture::get();
+  const auto tracker = BoxTracker::create({}, f.camera);
+  const int people = static_cast<int>(state.range(0));
+  double t = 0.0;
+  for (auto _ : state) {
+    std::vector<Detection> dets;
+    for (int k = 0; k < people; ++k) {
+      const double x = 40.0 + 100.0 * k + 30.0 * std::sin(t);
+      dets.push_back({{x, 120.0, 70.0, 180.0}, 1.0, 2.5});
+    }
+    t += 1.0 / 30.0;
+    benchmark::DoNotOptimize(tracker->update(dets, t).data());
+  }
+}
+
+void BM_DetectAndTrack(benchmark::State& state) {
+  const Fixture& f = Fixture::get();
+  const auto detector = HogDepthDetector::create({}, f.model);
+  const auto tracker = BoxTracker::create({}, f.camera);
+  double t = 0.0;
+  for (auto _ : state) {
+    t += 1.0 / 30.0;
+    benchmark::DoNotOptimize(tracker->update(detector->detect(f.scene.frame, f.camera), t).data());
+  }
+}
+
+// The peer: OpenCV's HOG people detector (64x128 window, 1.05 pyramid) on the same frame's
+// depth as 8-bit grey (0-6 m over 0-255).
+void BM_OpenCvDefaultPeopleDetector(benchmark::State& state) {
+  const Fixture& f = Fixture::get();
+  cv::Mat gray8;
+  f.scene.frame.depth.convertTo(gray8, CV_8U, 255.0 / 6000.0);
+  cv::HOGDescriptor hog;
+  hog.setSVMDetector(cv::HOGDescriptor::getDefaultPeopleDetector());
+  std::vector<cv::Rect> found;
+  for (auto _ : state) {
+    hog.detectMultiScale(gray8, found);
+    benchmark::DoNotOptimize(found.data());
+  }
+}
+
+BENCHMARK(BM_DetectDepthGuided)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DetectMultiscale)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_DetectMultiscaleBlind)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_TrackerUpdate)->Arg(1)->Arg(5)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DetectAndTrack)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OpenCvDefaultPeopleDetector)->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -1,0 +1,238 @@
+#pragma once
+// The upper-body detector (000 section 2.2): HOG features of depth windows scored by a linear SVM.
+//
+// A window of the depth frame is mapped to an 8-bit image relative to its own reference depth
+// (normalise_depth_window), so the silhouette and the body relief drive the gradients, not the
+// absolute distance. HOG features of that image (72x96 window, 8x8 cells, 16x16 blocks, 9 bins)
+// are scored as w.x + b, the collapsed form of a libsvm linear C-SVC. The default search takes
+// its windows from depth: a person's metric size fixes the window's pixel size at each distance,
+// so only a few windows per person-like blob are scored (propose_windows). A blind multi-scale
+// sliding window search is kept for comparison. docs/detector.md explains the choices.
+
+#include <memory>
+#include <opencv2/core/mat.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "orient/box.hpp"
+#include "orient/camera.hpp"
+#include "orient/depth_frame.hpp"
+#include "orient/position.hpp"
+
+namespace orient {
+
+/// One detected person.
+struct Detection {
+  Box box;             ///< the upper-body box (docs/formats.md), pixels
+  double score = 0.0;  ///< SVM decision value w.x + b; > 0 leans "person", larger = more certain
+  /// Distance of the person's nearest torso surface along the optical axis, metres
+  /// (torso_surface_depth_m of the box; the window's reference depth if that is empty).
+  double depth_m = 0.0;
+};
+
+/// A stage that finds people's upper bodies in a depth frame.
+class Detector {
+ public:
+  virtual ~Detector() = default;
+  Detector(const Detector&) = delete;
+  Detector& operator=(const Detector&) = delete;
+
+  /// The people in `frame`, best score first; empty when nobody is found (an all-zero frame
+  /// included). Throws BadInput when the frame is invalid (DepthFrame::validate) or its size is
+  /// not the camera's. Const, and keeps nothing between calls: one detector may serve several
+  /// threads.
+  virtual std::vector<Detection> detect(const DepthFrame& frame, const Camera& camera) const = 0;
+
+ protected:
+  Detector() = default;
+};
+
+/// What a model and the detector must agree on: the HOG layout and the depth-to-image mapping.
+/// Stored in the model file and checked when a model is used.
+struct HogDepthLayout {
+  int window_width_px = 72;   ///< HOG window (the 000 document's 72x96)
+  int window_height_px = 96;  ///< HOG window height
+  int cell_px = 8;            ///< HOG cell side
+  int block_px = 16;          ///< HOG block side (2x2 cells)
+  int block_stride_px = 8;    ///< HOG block stride
+  int bins = 9;               ///< orientation bins over 0-180 degrees (unsigned gradients)
+  /// 8-bit grey levels per metre of depth difference from the window's reference depth:
+  /// v = 128 + gain (z_ref - d). 150 puts the 0.5 m background step at 75 levels and the
+  /// body's relief (~0.1-0.2 m) at 15-30 levels.
+  double depth_gain_per_m = 150.0;
+  /// Depths beyond z_ref + this margin are background and flattened to one value, metres.
+  double background_margin_m = 0.5;
+  /// The window's central region whose median valid depth is z_ref, as fractions of the
+  /// window's width (left, right) and height (top, bottom): the chest of an upper-body window.
+  double reference_left_rel = 0.3;
+  double reference_right_rel = 0.7;
+  double reference_top_rel = 0.25;
+  double reference_bottom_rel = 0.75;
+
+  /// Length of the HOG feature vector: blocks across x blocks down x cells per block x bins
+  /// (3168 for the defaults).
+  int feature_size() const;
+  /// Throws InvalidParams naming the field (sizes that cv::HOGDescriptor rejects, non-positive
+  /// gain or margin, an empty or out-of-range reference region).
+  void validate() const;
+  bool operator==(const HogDepthLayout& o) const;
+  bool operator!=(const HogDepthLayout& o) const { return !(*this == o); }
+};
+
+/// One depth window as HOG sees it.
+struct DepthWindow {
+  cv::Mat image;                   ///< CV_8UC1, window_height_px x window_width_px
+  double reference_depth_m = 0.0;  ///< z_ref: median valid depth of the central region, metres
+};
+
+/// Samples `window` (pixels; it may extend beyond the image) of `frame` onto the layout's
+/// window grid (nearest pixel) and maps each depth d to v = clamp(128 + gain (z_ref - d), 0, 255).
+/// Depths beyond z_ref + background_margin_m, and samples outside the image, take the background
+/// value clamp(128 - gain margin). Holes (0) take the value of the nearest non-hole sample in the
+/// same row (the background value when the row has none). Adding a constant to every depth leaves
+/// the image unchanged. Empty when the central region has no valid depth (nothing to normalise
+/// to). Throws BadInput for an invalid frame, InvalidParams for an invalid layout.
+std::optional<DepthWindow> normalise_depth_window(const DepthFrame& frame, const Box& window,
+                                                  const HogDepthLayout& layout);
+
+/// The HOG features (layout.feature_size() values, cv::HOGDescriptor's block order) of a
+/// normalised window image. Throws InvalidParams when the image is not CV_8UC1 of the layout's
+/// window size.
+std::vector<float> hog_features(const cv::Mat& window_8u, const HogDepthLayout& layout);
+
+/// A trained linear classifier over a layout's HOG features: score = w.x + b.
+///
+/// File format (text): a header the loader checks, then libsvm's own model text.
+///   orient-detector                  magic
+///   version 1                        format version
+///   window 72 96 / cell 8 / block 16 / stride 8 / bins 9
+///   depth_gain_per_m .. / background_margin_m .. / reference_region l r t b
+///   payload_bytes N / payload_fnv1a64 H   size and checksum of what follows
+///   libsvm                           then exactly N bytes written by libsvm's svm_save_model
+/// The payload is a two-class linear C-SVC model (svm-predict can use it). save() writes the
+/// collapsed form, one support vector w with coefficient 1 and rho = -b; load() also accepts a
+/// payload with many support vectors and collapses it.
+class DetectorModel {
+ public:
+  /// Throws InvalidParams when the layout is invalid, weights.size() != layout.feature_size(),
+  /// or a value is not finite. Weights are rounded to the 8 significant digits libsvm's file
+  /// stores, so that a saved and re-loaded model scores identically.
+  DetectorModel(const HogDepthLayout& layout, std::vector<double> weights, double bias);
+
+  /// Throws BadInput(path, reason) for a missing, unreadable, corrupt (checksum), truncated,
+  /// wrong-magic or wrong-version file, or a payload libsvm cannot read or that is not a linear
+  /// two-class C-SVC of the layout's feature size.
+  static DetectorModel load(const std::string& path);
+  /// Throws BadInput(path, reason) when the file cannot be written.
+  void save(const std::string& path) const;
+
+  /// w.x + b. Throws InvalidParams when features.size() != feature size.
+  double score(const std::vector<float>& features) const;
+
+  const HogDepthLayout& layout() const { return layout_; }
+  const std::vector<double>& weights() const { return weights_; }
+  double bias() const { return bias_; }
+
+ private:
+  HogDepthLayout layout_;
+  std::vector<double> weights_;
+  double bias_;
+};
+
+/// Where the detector looks.
+enum class SearchMode {
+  depth_guided,  ///< windows from person-sized blobs of the depth frame (fast, the default)
+  multiscale,    ///< every window of a scale pyramid (step scale_step), blind to depth
+};
+
+struct HogDepthDetectorParams {
+  /// Must equal the model's layout (create() checks).
+  HogDepthLayout layout;
+  SearchMode search = SearchMode::depth_guided;
+
+  /// The upper body's metric height (head top to hips), metres: windows are sized from it,
+  /// window width = height x window_width_px / window_height_px (0.56-0.71 m for the defaults,
+  /// covering a 0.55-0.65 m wide upper body and some margin).
+  double min_body_height_m = 0.75;
+  double max_body_height_m = 0.95;
+  /// Window heights tried per blob, evenly spaced over [min, max].
+  int body_height_steps = 3;
+  /// People are looked for at depths (along the optical axis) in this range, metres.
+  double min_range_m = 0.5;
+  double max_range_m = 6.0;
+  /// Windows scoring below this are not people (SVM decision value).
+  double score_threshold = 0.0;
+  /// Non-maximum suppression: a window overlapping a better one by IoU above this is dropped.
+  double nms_iou = 0.4;
+  /// Reported boxes are narrowed to the person's silhouette in the shoulder and upper-arm band
+  /// (the window is wider than a side-on person); false reports the whole window.
+  bool refine_width = true;
+
+  // Depth-guided search.
+  int max_candidates = 24;  ///< windows proposed per frame at most, nearest blobs first
+  /// Per blob the middle-height window is scored first and the blob's other windows only when
+  /// it scores at least score_threshold - cascade_margin (HOG is most of the cost; a wall
+  /// corner or a pole is rejected with one window). A large value scores every window.
+  double cascade_margin = 1.0;
+  int grid_step_px = 4;  ///< the depth frame is sampled every grid_step_px pixels
+  double cell_m = 0.1;   ///< floor-plane occupancy grid cell (G x-y), metres
+  /// Samples whose height above the floor (G z) is in this range belong to torsos and heads.
+  double min_point_height_m = 0.8;
+  double max_point_height_m = 2.0;
+  /// A blob whose highest sample is below this is not a standing person (unless it reaches the
+  /// top of the image), metres.
+  double min_top_height_m = 1.2;
+  /// Head top assumed when a blob reaches the top of the image (the head is cut), metres.
+  double cut_head_top_m = 1.75;
+  int min_blob_points = 20;  ///< samples a blob needs
+  /// Blobs wider than this along their longer floor axis (walls, groups) are split at the peaks
+  /// of their height profile (heads); a blob without a peak is dropped, metres.
+  double max_single_blob_extent_m = 0.8;
+  double peak_prominence_m = 0.1;     ///< a head rises this much above the shoulders beside it
+  double person_half_width_m = 0.35;  ///< half-width of the slice of a split blob around a peak
+
+  // Multi-scale search.
+  double scale_step = 1.1;          ///< window size ratio between pyramid levels
+  int multiscale_stride_cells = 1;  ///< window stride, in HOG cells of the window grid
+  /// Skip windows whose metric height at their reference depth (pixels x z_ref / fy) is outside
+  /// [min_body_height_m / 1.25, max_body_height_m x 1.25] before HOG; false = fully blind.
+  bool multiscale_check_size = true;
+
+  /// How a detection's depth_m is measured inside its box.
+  PositionParams position;
+
+  /// Throws InvalidParams naming the field.
+  void validate() const;
+};
+
+/// The candidate windows the detector scores for this frame and camera (fixed aspect, pixels,
+/// possibly reaching beyond the image when a person is cut by its border). Empty for an
+/// all-zero frame. Throws BadInput like Detector::detect, InvalidParams for invalid params.
+std::vector<Box> propose_windows(const DepthFrame& frame, const Camera& camera,
+                                 const HogDepthDetectorParams& params);
+
+/// Greedy non-maximum suppression: detections sorted by score (best first), each dropped when
+/// its IoU with an already kept one exceeds iou_threshold.
+std::vector<Detection> non_max_suppression(std::vector<Detection> detections, double iou_threshold);
+
+/// HOG on depth with a linear SVM (000 section 2.2), depth-guided or multi-scale search.
+class HogDepthDetector : public Detector {
+ public:
+  using Params = HogDepthDetectorParams;
+
+  /// Throws InvalidParams naming the field when params are invalid or params.layout differs
+  /// from the model's layout.
+  static std::unique_ptr<HogDepthDetector> create(const HogDepthDetectorParams& params,
+                                                  DetectorModel model);
+
+  /// Every candidate window with its score, unthresholded, before NMS and width refinement
+  /// (box = the window; depth_m = the window's reference depth). For training and diagnostics.
+  virtual std::vector<Detection> score_windows(const DepthFrame& frame,
+                                               const Camera& camera) const = 0;
+
+  virtual const HogDepthDetectorParams& params() const = 0;
+  virtual const DetectorModel& model() const = 0;
+};
+
+}  // namespace orient

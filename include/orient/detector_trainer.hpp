@@ -1,0 +1,114 @@
+#pragma once
+// Training the HOG-on-depth detector (000 section 2.2: positives cropped from upper-body boxes,
+// negatives from everything else, libsvm linear C-SVC with C = 1), with rounds of hard-negative
+// mining. Works from (depth frame, camera, ground-truth boxes) triples, so any data source (the
+// simulator, a labelled dataset folder) can feed it.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "orient/box.hpp"
+#include "orient/camera.hpp"
+#include "orient/depth_frame.hpp"
+#include "orient/detector.hpp"
+
+namespace orient {
+
+/// One labelled frame.
+struct TrainingFrame {
+  DepthFrame frame;
+  Camera camera;
+  std::vector<Box> persons;  ///< ground-truth upper-body boxes; empty = nobody in the frame
+};
+
+/// Returns frame `index` (0 .. frame_count - 1). Called once per frame for collecting and once
+/// per frame per mining round, in increasing order, so frames can be loaded or rendered on demand
+/// instead of held in memory.
+using TrainingFrameLoader = std::function<TrainingFrame(std::size_t index)>;
+
+struct TrainingProgress {
+  enum class Stage {
+    collecting,  ///< cropping positives and negatives (round 0)
+    training,    ///< libsvm is running
+    mining,      ///< looking for hard negatives with the current model
+  };
+  Stage stage = Stage::collecting;
+  int round = 0;              ///< 0 = the initial training, 1.. = mining rounds
+  std::size_t frame = 0;      ///< frames done in this stage
+  std::size_t frames = 0;     ///< frames in total
+  std::size_t positives = 0;  ///< samples so far
+  std::size_t negatives = 0;
+};
+using TrainingProgressCallback = std::function<void(const TrainingProgress&)>;
+
+struct DetectorTrainerParams {
+  /// Its layout becomes the model's; its search proposes negatives and, with its score
+  /// threshold, mines hard ones, so train with the params the detector will run with.
+  HogDepthDetectorParams detector;
+  double svm_c = 1.0;           ///< C-SVC cost (the 000 document's Table 2)
+  double svm_eps = 1e-3;        ///< libsvm stopping tolerance
+  double svm_cache_mb = 200.0;  ///< libsvm kernel cache, MB
+  /// Positives: each ground-truth box is cropped as a detector window (the box's height, the
+  /// window's aspect, centred on the box), plus jitter_copies copies shifted by N(0, shift) and
+  /// scaled by U(1 - scale, 1 + scale), and the left-right mirror of each when `mirror`.
+  int jitter_copies = 2;
+  double jitter_shift_rel = 0.04;  ///< fraction of the box height
+  double jitter_scale_rel = 0.05;
+  bool mirror = true;
+  /// Negatives of round 0 per frame: candidate windows of the detector's search and random
+  /// person-sized windows at valid depths, none overlapping a ground-truth box by IoU above
+  /// negative_max_iou.
+  int proposal_negatives_per_frame = 8;
+  int random_negatives_per_frame = 4;
+  double negative_max_iou = 0.3;
+  /// Hard-negative mining: after each training, windows the model scores at or above the
+  /// detector's score_threshold that overlap no ground-truth box by IoU above negative_max_iou
+  /// are added (the best-scoring first, at most max_hard_negatives_per_frame per frame) and the
+  /// SVM is retrained; stops early when a round finds none.
+  int hard_negative_rounds = 2;
+  int max_hard_negatives_per_frame = 10;
+  std::uint32_t seed = 1;  ///< jitter and random negatives; the same seed gives the same model
+
+  /// Throws InvalidParams naming the field.
+  void validate() const;
+};
+
+struct TrainingSummary {
+  std::size_t frames = 0;
+  std::size_t positives = 0;      ///< including jittered and mirrored copies
+  std::size_t negatives = 0;      ///< including hard negatives
+  std::size_t skipped_boxes = 0;  ///< ground-truth boxes without valid depth to normalise to
+  std::vector<std::size_t> hard_negatives_per_round;
+  int support_vectors = 0;         ///< of the last libsvm model
+  double training_accuracy = 0.0;  ///< share of training samples the final model gets right
+};
+
+struct TrainingResult {
+  DetectorModel model;
+  TrainingSummary summary;
+};
+
+class DetectorTrainer {
+ public:
+  /// Throws InvalidParams naming the field.
+  explicit DetectorTrainer(const DetectorTrainerParams& params = {});
+
+  /// Trains on frames 0 .. frame_count - 1. Throws BadInput("training frame N", reason) for an
+  /// invalid frame or one whose size is not its camera's, InvalidParams when there are no
+  /// positives or no negatives. Memory: one feature vector (feature_size floats) per sample,
+  /// and libsvm's sparse copy while it trains; libsvm's time grows about quadratically with the
+  /// number of samples.
+  TrainingResult train(std::size_t frame_count, const TrainingFrameLoader& load,
+                       const TrainingProgressCallback& progress = {}) const;
+  TrainingResult train(const std::vector<TrainingFrame>& frames,
+                       const TrainingProgressCallback& progress = {}) const;
+
+  const DetectorTrainerParams& params() const { return params_; }
+
+ private:
+  DetectorTrainerParams params_;
+};
+
+}  // namespace orient

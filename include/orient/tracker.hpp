@@ -1,0 +1,123 @@
+#pragma once
+// The box tracker (000 section 2.2, Eq. 3, and section 3.1): one constant-velocity Kalman filter
+// per person over the upper-body box and the person's distance, detections assigned to tracks
+// with the Hungarian algorithm, tracks kept alive (predicted) through missed detections, and the
+// target = the largest (nearest) confirmed box.
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "orient/box.hpp"
+#include "orient/camera.hpp"
+#include "orient/detector.hpp"
+#include "orient/position.hpp"
+
+namespace orient {
+
+/// Minimum-cost assignment of rows to columns (Hungarian / Kuhn-Munkres with potentials,
+/// O(n^2 m) for n = min(rows, cols)). Entries may be +infinity: a forbidden pair. Returns, for
+/// each row, its column or -1. Among assignments with the most allowed pairs, the total cost is
+/// the smallest. Any shape, including empty and rectangular. Throws InvalidParams for NaN or
+/// -infinity entries.
+std::vector<int> solve_assignment(const Eigen::MatrixXd& cost);
+
+/// The filter's state is exactly Eq. 3's: [x_c, y_c, d_c, w, h, vx, vy, vd] (box centre and size
+/// in pixels, distance d_c in metres, their rates per second); x_c, y_c, d_c move with constant
+/// velocity, w and h are random walks.
+struct BoxTrackerParams {
+  /// Eq. 3's process noises epsilon enter Q as variances added per frame at the reference rate
+  /// below: px^2 for the centre, width and height, m^2 for the distance. A frame interval dt
+  /// adds dt * noise_reference_fps times as much (a random walk's variance grows with time), so
+  /// the filter behaves alike at any frame rate.
+  double centre_noise = 0.1;     ///< epsilon_xc = epsilon_yc, px^2 per frame
+  double size_noise = 0.1;       ///< epsilon_w = epsilon_h, px^2 per frame
+  double distance_noise = 0.01;  ///< epsilon_dc, m^2 per frame
+  /// Eq. 3 gives no value for the rates' noise; walking people start, stop and turn, so the
+  /// centre's rate takes ~(7 px/s)^2 per frame and the distance's ~(0.05 m/s)^2.
+  double centre_velocity_noise = 50.0;      ///< epsilon_vx = epsilon_vy, (px/s)^2 per frame
+  double distance_velocity_noise = 0.0025;  ///< epsilon_vd, (m/s)^2 per frame
+  double noise_reference_fps = 30.0;        ///< the Kinect's rate the epsilons are per frame of
+
+  /// Measurement noise R (standard deviations): the box's centre and size relative to its
+  /// height (detector boxes jitter in proportion to their size), the distance in metres.
+  double centre_measurement_std_rel = 0.04;
+  double size_measurement_std_rel = 0.06;
+  double distance_measurement_std_m = 0.05;
+  /// A new track's rate uncertainty (standard deviations).
+  double initial_velocity_std_px_s = 150.0;
+  double initial_distance_velocity_std_mps = 1.0;
+
+  /// A detection may update a track only when its squared Mahalanobis distance from the
+  /// track's predicted measurement (5 degrees of freedom) is at most this (chi-square 99.9 %).
+  double gate_mahalanobis2 = 20.5;
+  /// Cost of an assignment = squared Mahalanobis distance + this x (1 - IoU), so that between
+  /// near-equal distances the better-overlapping pair wins.
+  double iou_cost_weight = 1.0;
+  /// A track is confirmed after this many detections (a tentative track that misses once is
+  /// dropped).
+  int min_hits = 3;
+  /// A confirmed track is predicted through missed detections and dropped when none has come
+  /// for longer than this, seconds (the 000 document's Fig. 14: the tracker holds the person
+  /// when the detector misses).
+  double max_missed_time_s = 1.0;
+
+  /// How the tracks' positions are computed from box and distance.
+  PositionParams position;
+
+  /// Throws InvalidParams naming the field.
+  void validate() const;
+};
+
+/// One tracked person.
+struct Track {
+  int id = 0;            ///< stable over the track's life, never reused by one tracker
+  Box box;               ///< the filtered (or, while missed, predicted) upper-body box, pixels
+  double depth_m = 0.0;  ///< d_c: the nearest torso surface's distance along the optical axis, m
+  /// Torso centre in G (torso_centre_g of box and depth_m), metres.
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  /// Rate of position_m in G, metres per second.
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+  int age = 0;                    ///< frames since the track started
+  int hits = 0;                   ///< frames with a detection
+  int misses = 0;                 ///< consecutive frames without one
+  double last_detection_s = 0.0;  ///< timestamp of its latest detection
+  bool confirmed = false;
+  bool target = false;  ///< the largest confirmed box (the nearest person) of this frame
+};
+
+/// Tracks people's upper-body boxes over time.
+class BoxTracker {
+ public:
+  using Params = BoxTrackerParams;
+  virtual ~BoxTracker() = default;
+  BoxTracker(const BoxTracker&) = delete;
+  BoxTracker& operator=(const BoxTracker&) = delete;
+
+  /// `camera` gives tracks their position in G. Throws InvalidParams naming the field for
+  /// invalid params or camera.
+  static std::unique_ptr<BoxTracker> create(const BoxTrackerParams& params, const Camera& camera);
+
+  /// One frame's detections at `timestamp_s`: predict every track to the timestamp, assign
+  /// detections (Hungarian on gated Mahalanobis + IoU cost), update, start tentative tracks from
+  /// unassigned detections, drop tracks missed for longer than max_missed_time_s, pick the
+  /// target. Returns every current track (tentative ones with confirmed = false), oldest first.
+  /// An equal timestamp updates without predicting; an earlier one (a new recording) resets the
+  /// tracker first. Throws BadInput for a non-finite timestamp or a detection with an empty or
+  /// non-finite box or a non-positive depth_m.
+  virtual std::vector<Track> update(const std::vector<Detection>& detections,
+                                    double timestamp_s) = 0;
+
+  /// The tracks after the latest update.
+  virtual const std::vector<Track>& tracks() const = 0;
+  /// The target of the latest update; empty when no track is confirmed.
+  virtual std::optional<Track> target() const = 0;
+  /// Forgets every track (ids keep counting up).
+  virtual void reset() = 0;
+
+ protected:
+  BoxTracker() = default;
+};
+
+}  // namespace orient

@@ -1,0 +1,197 @@
+#include <cmath>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "../tracker/position.hpp"
+#include "depth_window.hpp"
+#include "hog_features.hpp"
+#include "orient/detector.hpp"
+#include "orient/error.hpp"
+#include "proposals.hpp"
+
+namespace orient {
+namespace {
+
+void require(bool ok, const char* field, const std::string& why) {
+  if (!ok) throw InvalidParams(std::string("HogDepthDetectorParams.") + field + " " + why);
+}
+
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+// The person's silhouette band of a window: the shoulders and upper arms (forearms below are
+// left out of the upper-body box) at depths near the window's reference.
+constexpr double kBandTopRel = 0.3;
+constexpr double kBandBottomRel = 0.6;
+constexpr double kBandNearM = 0.4;  // hands and arms may be in front of the chest
+constexpr double kBandFarM = 0.3;
+constexpr double kColumnFill = 0.25;  // share of band rows that makes a column the person's
+constexpr double kMinWidthRel = 0.3;  // never narrower than this share of the window
+
+class HogDepthDetectorImpl final : public HogDepthDetector {
+ public:
+  HogDepthDetectorImpl(const HogDepthDetectorParams& params, DetectorModel model)
+      : params_(params), model_(std::move(model)), hog_(params.layout) {}
+
+  std::vector<Detection> detect(const DepthFrame& frame, const Camera& camera) const override {
+    detail::check_frame(frame, camera);
+    const detail::DepthAccess depth(frame);
+    std::vector<Detection> found;
+    for (const Detection& d : score(depth, camera))
+      if (d.score >= params_.score_threshold) found.push_back(d);
+    found = non_max_suppression(std::move(found), params_.nms_iou);
+    detail::WindowSample sample;
+    const Box image{0.0, 0.0, static_cast<double>(depth.width()),
+                    static_cast<double>(depth.height())};
+    for (Detection& d : found) {
+      if (params_.refine_width) d.box = narrow_to_silhouette(depth, d.box, sample);
+      // A window may reach beyond the border for a person it cuts; the box is what is seen.
+      d.box = intersect(d.box, image);
+      if (const auto z = detail::torso_surface_depth(depth, camera, d.box, params_.position))
+        d.depth_m = *z;
+    }
+    return found;
+  }
+
+  std::vector<Detection> score_windows(const DepthFrame& frame,
+                                       const Camera& camera) const override {
+    detail::check_frame(frame, camera);
+    return score(detail::DepthAccess(frame), camera);
+  }
+
+  const HogDepthDetectorParams& params() const override { return params_; }
+  const DetectorModel& model() const override { return model_; }
+
+ private:
+  std::vector<Detection> score(const detail::DepthAccess& depth, const Camera& camera) const {
+    Scorer scorer(*this, depth, camera);
+    if (params_.search == SearchMode::depth_guided) {
+      for (const detail::WindowGroup& g : detail::depth_guided_windows(depth, camera, params_)) {
+        const std::optional<double> first = scorer.score(g.first);
+        if (!first || *first < params_.score_threshold - params_.cascade_margin) continue;
+        for (const Box& w : g.others) scorer.score(w);
+      }
+    } else {
+      for (const Box& w :
+           detail::multiscale_windows(depth.width(), depth.height(), camera, params_))
+        scorer.score(w);
+    }
+    return std::move(scorer.scored);
+  }
+
+  // Scores windows into `scored`, reusing one sample and one feature buffer.
+  struct Scorer {
+    Scorer(const HogDepthDetectorImpl& detector, const detail::DepthAccess& frame_depth,
+           const Camera& camera)
+        : det(detector), depth(frame_depth), fy(camera.pinhole.fy) {}
+
+    std::optional<double> score(const Box& w) {
+      const HogDepthDetectorParams& p = det.params_;
+      if (!detail::sample_depth_window(depth, w, p.layout, sample)) return std::nullopt;
+      const double z = sample.reference_depth_m;
+      if (z < p.min_range_m || z > p.max_range_m) return std::nullopt;
+      if (p.search == SearchMode::multiscale && p.multiscale_check_size) {
+        const double body_m = w.h * z / fy;
+        if (body_m < p.min_body_height_m / 1.25 || body_m > p.max_body_height_m * 1.25)
+          return std::nullopt;
+      }
+      det.hog_.compute(sample.image, features);
+      const double s = det.model_.score(features);
+      scored.push_back({w, s, z});
+      return s;
+    }
+
+    const HogDepthDetectorImpl& det;
+    const detail::DepthAccess& depth;
+    double fy;
+    detail::WindowSample sample;
+    std::vector<float> features;
+    std::vector<Detection> scored;
+  };
+
+  // The window is as wide as a frontal upper body with margin; the box should hug the person.
+  Box narrow_to_silhouette(const detail::DepthAccess& depth, const Box& window,
+                           detail::WindowSample& sample) const {
+    if (!detail::sample_depth_window(depth, window, params_.layout, sample)) return window;
+    const int nw = params_.layout.window_width_px, nh = params_.layout.window_height_px;
+    const int j0 = static_cast<int>(kBandTopRel * nh), j1 = static_cast<int>(kBandBottomRel * nh);
+    const double z = sample.reference_depth_m;
+    int first = -1, last = -1;
+    for (int i = 0; i < nw; ++i) {
+      int n = 0;
+      for (int j = j0; j < j1; ++j) {
+        const float d = sample.depth_m[static_cast<std::size_t>(j) * nw + i];
+        n += d > 0.0f && d >= z - kBandNearM && d <= z + kBandFarM;
+      }
+      if (n >= kColumnFill * (j1 - j0)) {
+        if (first < 0) first = i;
+        last = i;
+      }
+    }
+    if (first < 0 || last - first + 1 < kMinWidthRel * nw) return window;
+    const double px = window.w / nw;
+    return {window.x + first * px, window.y, (last - first + 1) * px, window.h};
+  }
+
+  HogDepthDetectorParams params_;
+  DetectorModel model_;
+  detail::HogComputer hog_;
+};
+
+}  // namespace
+
+void HogDepthDetectorParams::validate() const {
+  layout.validate();
+  position.validate();
+  require(positive(min_body_height_m) && positive(max_body_height_m) &&
+              min_body_height_m <= max_body_height_m,
+          "min_body_height_m/max_body_height_m", "must satisfy 0 < min <= max");
+  require(body_height_steps >= 1, "body_height_steps", "must be at least 1");
+  require(positive(min_range_m) && positive(max_range_m) && min_range_m < max_range_m &&
+              max_range_m <= 100.0,
+          "min_range_m/max_range_m", "must satisfy 0 < min < max <= 100 metres");
+  require(std::isfinite(score_threshold), "score_threshold", "must be finite");
+  require(std::isfinite(nms_iou) && nms_iou >= 0.0 && nms_iou <= 1.0, "nms_iou",
+          "must be in [0, 1]");
+  require(max_candidates >= 1, "max_candidates", "must be at least 1");
+  require(std::isfinite(cascade_margin) && cascade_margin >= 0.0, "cascade_margin",
+          "must be non-negative");
+  require(grid_step_px >= 1, "grid_step_px", "must be at least 1");
+  require(positive(cell_m) && cell_m <= 1.0, "cell_m", "must be in (0, 1] metres");
+  require(std::isfinite(min_point_height_m) && std::isfinite(max_point_height_m) &&
+              min_point_height_m < max_point_height_m,
+          "min_point_height_m/max_point_height_m", "must satisfy min < max");
+  require(std::isfinite(min_top_height_m), "min_top_height_m", "must be finite");
+  require(positive(cut_head_top_m) && cut_head_top_m > max_body_height_m, "cut_head_top_m",
+          "must be positive and above max_body_height_m");
+  require(min_blob_points >= 1, "min_blob_points", "must be at least 1");
+  require(positive(max_single_blob_extent_m), "max_single_blob_extent_m", "must be positive");
+  require(std::isfinite(peak_prominence_m) && peak_prominence_m >= 0.0, "peak_prominence_m",
+          "must be non-negative");
+  require(positive(person_half_width_m), "person_half_width_m", "must be positive");
+  require(std::isfinite(scale_step) && scale_step > 1.0 && scale_step <= 4.0, "scale_step",
+          "must be in (1, 4]");
+  require(multiscale_stride_cells >= 1, "multiscale_stride_cells", "must be at least 1");
+}
+
+std::vector<Box> propose_windows(const DepthFrame& frame, const Camera& camera,
+                                 const HogDepthDetectorParams& params) {
+  params.validate();
+  detail::check_frame(frame, camera);
+  if (params.search == SearchMode::depth_guided)
+    return detail::flatten(
+        detail::depth_guided_windows(detail::DepthAccess(frame), camera, params));
+  return detail::multiscale_windows(frame.width(), frame.height(), camera, params);
+}
+
+std::unique_ptr<HogDepthDetector> HogDepthDetector::create(const HogDepthDetectorParams& params,
+                                                           DetectorModel model) {
+  params.validate();
+  if (params.layout != model.layout())
+    throw InvalidParams(
+        "HogDepthDetectorParams.layout differs from the model's layout (window, cells, blocks, "
+        "bins or depth normalisation): the model was trained for another feature layout");
+  return std::make_unique<HogDepthDetectorImpl>(params, std::move(model));
+}
+
+}  // namespace orient

@@ -1,0 +1,15 @@
+#pragma once
+// Internal: torso_surface_depth_m on an already validated frame (the detector calls it for every
+// detection and must not re-validate a float frame each time).
+
+#include <optional>
+
+#include "../detector/depth_window.hpp"
+#include "orient/position.hpp"
+
+namespace orient::detail {
+
+std::optional<double> torso_surface_depth(const DepthAccess& depth, const Camera& camera,
+                                          const Box& box, const PositionParams& params);
+
+}  // namespace orient::detail

@@ -1,0 +1,235 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "orient/error.hpp"
+#include "orient/tracker.hpp"
+#include "support/synthetic_depth.hpp"
+
+namespace orient {
+namespace {
+
+constexpr double kDt = 1.0 / 30.0;
+
+// The detection of an upper body (0.55 m x 0.85 m, head top 1.76 m high) whose torso surface is
+// at (x, y) in G, seen by the camera; noise in pixels.
+Detection person_at(const Camera& cam, double x, double y, double noise_px = 0.0,
+                    std::mt19937* rng = nullptr) {
+  const auto px = [&](double gx, double gz) {
+    return cam.pinhole.project(cam.ground.to_camera(Eigen::Vector3d(gx, y, gz)));
+  };
+  const Eigen::Vector2d tl = px(x - 0.275, 1.76), br = px(x + 0.275, 0.91);
+  Detection d{{tl.x() + 0.5, tl.y() + 0.5, br.x() - tl.x(), br.y() - tl.y()}, 1.0, y};
+  if (rng) {
+    std::normal_distribution<double> n(0.0, noise_px);
+    d.box.x += n(*rng);
+    d.box.y += n(*rng);
+  }
+  return d;
+}
+
+const Track* find(const std::vector<Track>& tracks, int id) {
+  for (const Track& t : tracks)
+    if (t.id == id) return &t;
+  return nullptr;
+}
+
+TEST(BoxTracker, FollowsAConstantVelocityBoxWithOneStableId) {
+  const Camera cam = synth::camera(640, 480);
+  const auto tracker = BoxTracker::create({}, cam);
+  std::mt19937 rng(1);
+  int id = -1;
+  for (int k = 0; k < 60; ++k) {
+    const double x = -0.8 + 0.8 * k * kDt;  // 0.8 m/s to the right at 2.5 m
+    const std::vector<Track> tracks = tracker->update({person_at(cam, x, 2.5, 2.0, &rng)}, k * kDt);
+    ASSERT_EQ(tracks.size(), 1u) << "frame " << k;
+    if (k == 0) id = tracks[0].id;
+    EXPECT_EQ(tracks[0].id, id);
+    EXPECT_EQ(tracks[0].confirmed, k >= 2) << "confirmed after min_hits = 3 detections";
+    EXPECT_EQ(tracks[0].target, k >= 2);
+  }
+  const Track t = tracker->tracks()[0];
+  EXPECT_EQ(t.hits, 60);
+  EXPECT_EQ(t.age, 60);
+  EXPECT_EQ(t.misses, 0);
+  // G position and velocity of the torso centre: x, 2.5 m + the body's half depth.
+  const double x_end = -0.8 + 0.8 * 59 * kDt;
+  EXPECT_NEAR(t.position_m.x(), x_end, 0.05);
+  EXPECT_NEAR(t.position_m.y(), 2.6, 0.05);
+  EXPECT_NEAR(t.velocity_mps.x(), 0.8, 0.15);
+  EXPECT_NEAR(t.velocity_mps.y(), 0.0, 0.1);
+  ASSERT_TRUE(tracker->target());
+  EXPECT_EQ(tracker->target()->id, id);
+}
+
+TEST(BoxTracker, PredictsThroughMissedDetectionsAndDropsTheTrackLater) {
+  const Camera cam = synth::camera(640, 480);
+  BoxTrackerParams p;
+  const auto tracker = BoxTracker::create(p, cam);
+  const auto x_at = [](int k) { return -0.8 + 0.8 * k * kDt; };
+  int k = 0;
+  for (; k < 30; ++k) tracker->update({person_at(cam, x_at(k), 2.5)}, k * kDt);
+  const int id = tracker->tracks().at(0).id;
+  // Fig. 14: the detector misses; the tracker holds the person where they should be.
+  for (int miss = 1; miss <= 10; ++miss, ++k) {
+    const std::vector<Track> tracks = tracker->update({}, k * kDt);
+    ASSERT_EQ(tracks.size(), 1u);
+    EXPECT_EQ(tracks[0].id, id);
+    EXPECT_EQ(tracks[0].misses, miss);
+    const Box truth = person_at(cam, x_at(k), 2.5).box;
+    EXPECT_GT(iou(tracks[0].box, truth), 0.8) << "miss " << miss;
+    EXPECT_LT(std::abs(tracks[0].box.cx() - truth.cx()), 5.0) << "miss " << miss;
+  }
+  // The person comes back: same id.
+  EXPECT_EQ(tracker->update({person_at(cam, x_at(k), 2.5)}, k * kDt).at(0).id, id);
+  ++k;
+  // Then nothing for longer than max_missed_time_s: dropped.
+  const double last = (k - 1) * kDt;
+  for (; (k - 1) * kDt - last <= p.max_missed_time_s + 2 * kDt; ++k) {
+    const std::vector<Track> tracks = tracker->update({}, k * kDt);
+    const bool expired = k * kDt - last > p.max_missed_time_s;
+    EXPECT_EQ(tracks.empty(), expired) << "at " << k * kDt - last << " s";
+  }
+  EXPECT_FALSE(tracker->target());
+}
+
+TEST(BoxTracker, TwoCrossingPeopleKeepTheirIds) {
+  const Camera cam = synth::camera(640, 480);
+  for (const double far_y : {3.0, 2.5}) {  // at different distances, and at the same distance
+    const auto tracker = BoxTracker::create({}, cam);
+    int near_id = -1, far_id = -1;
+    for (int k = 0; k < 90; ++k) {
+      const double t = k * kDt;
+      const Detection a = person_at(cam, -1.0 + 0.7 * t, 2.5);   // walks right
+      const Detection b = person_at(cam, 1.0 - 0.7 * t, far_y);  // walks left
+      std::vector<Detection> dets = {b, a};
+      // Behind the nearer person the farther one is not detected while they overlap.
+      if (far_y > 2.5 && iou(a.box, b.box) > 0.2) dets = {a};
+      const std::vector<Track> tracks = tracker->update(dets, t);
+      if (k == 5) {
+        ASSERT_EQ(tracks.size(), 2u);
+        for (const Track& tr : tracks) (tr.box.cx() < 320 ? near_id : far_id) = tr.id;
+      }
+    }
+    // After the crossing the one who walked right is on the right.
+    const Track* right_walker = find(tracker->tracks(), near_id);
+    const Track* left_walker = find(tracker->tracks(), far_id);
+    ASSERT_TRUE(right_walker && left_walker) << far_y;
+    EXPECT_GT(right_walker->box.cx(), 320.0) << far_y;
+    EXPECT_LT(left_walker->box.cx(), 320.0) << far_y;
+    EXPECT_GT(right_walker->velocity_mps.x(), 0.3);
+    EXPECT_LT(left_walker->velocity_mps.x(), -0.3);
+  }
+}
+
+TEST(BoxTracker, TheTargetIsTheLargestConfirmedBox) {
+  const Camera cam = synth::camera(640, 480);
+  const auto tracker = BoxTracker::create({}, cam);
+  int k = 0;
+  for (; k < 5; ++k)
+    tracker->update({person_at(cam, -0.6, 3.5), person_at(cam, 0.6, 2.0)}, k * kDt);
+  ASSERT_TRUE(tracker->target());
+  const Track near = *tracker->target();
+  EXPECT_NEAR(near.depth_m, 2.0, 0.05);
+  // A third person appears closer still: not the target until confirmed.
+  std::vector<Track> tracks = tracker->update(
+      {person_at(cam, -0.6, 3.5), person_at(cam, 0.6, 2.0), person_at(cam, 0.0, 1.4)}, k++ * kDt);
+  EXPECT_EQ(tracker->target()->id, near.id);
+  for (int j = 0; j < 3; ++j)
+    tracks = tracker->update(
+        {person_at(cam, -0.6, 3.5), person_at(cam, 0.6, 2.0), person_at(cam, 0.0, 1.4)}, k++ * kDt);
+  ASSERT_TRUE(tracker->target());
+  EXPECT_NEAR(tracker->target()->depth_m, 1.4, 0.05);
+  int targets = 0;
+  for (const Track& t : tracks) targets += t.target;
+  EXPECT_EQ(targets, 1);
+}
+
+TEST(BoxTracker, ATentativeTrackThatMissesIsAFalseAlarm) {
+  const Camera cam = synth::camera(640, 480);
+  const auto tracker = BoxTracker::create({}, cam);
+  EXPECT_EQ(tracker->update({person_at(cam, 0.0, 2.0)}, 0.0).size(), 1u);
+  EXPECT_FALSE(tracker->update({person_at(cam, 0.0, 2.0)}, kDt).at(0).confirmed);
+  EXPECT_TRUE(tracker->update({}, 2 * kDt).empty());
+}
+
+TEST(BoxTracker, EqualOrBackwardTimestampsNeverGiveNaN) {
+  const Camera cam = synth::camera(640, 480);
+  const auto tracker = BoxTracker::create({}, cam);
+  for (int k = 0; k < 5; ++k) tracker->update({person_at(cam, 0.1 * k, 2.0)}, 1.0 + k * kDt);
+  const int id = tracker->tracks().at(0).id;
+  // The same timestamp twice: an update without prediction.
+  std::vector<Track> tracks = tracker->update({person_at(cam, 0.45, 2.0)}, 1.0 + 4 * kDt);
+  ASSERT_EQ(tracks.size(), 1u);
+  EXPECT_EQ(tracks[0].id, id);
+  EXPECT_TRUE(tracks[0].position_m.allFinite());
+  EXPECT_TRUE(tracks[0].velocity_mps.allFinite());
+  // Time runs backwards (a new recording): everything starts afresh with new ids.
+  tracks = tracker->update({person_at(cam, 0.0, 2.0)}, 0.0);
+  ASSERT_EQ(tracks.size(), 1u);
+  EXPECT_GT(tracks[0].id, id);
+  EXPECT_FALSE(tracks[0].confirmed);
+  EXPECT_TRUE(tracks[0].position_m.allFinite());
+  // A long gap: the old track is stale and replaced, nothing explodes.
+  tracks = tracker->update({person_at(cam, 0.0, 2.0)}, 1000.0);
+  ASSERT_EQ(tracks.size(), 1u);
+  EXPECT_TRUE(tracks[0].box.w > 0.0 && std::isfinite(tracks[0].box.x));
+
+  EXPECT_THROW(tracker->update({}, std::nan("")), BadInput);
+  Detection bad = person_at(cam, 0.0, 2.0);
+  bad.depth_m = 0.0;
+  EXPECT_THROW(tracker->update({bad}, 1001.0), BadInput);
+  bad = person_at(cam, 0.0, 2.0);
+  bad.box.w = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(tracker->update({bad}, 1001.0), BadInput);
+}
+
+TEST(BoxTracker, ResetForgetsTracksButNotIds) {
+  const Camera cam = synth::camera(640, 480);
+  const auto tracker = BoxTracker::create({}, cam);
+  const int first = tracker->update({person_at(cam, 0.0, 2.0)}, 0.0).at(0).id;
+  tracker->reset();
+  EXPECT_TRUE(tracker->tracks().empty());
+  EXPECT_GT(tracker->update({person_at(cam, 0.0, 2.0)}, 0.0).at(0).id, first);
+}
+
+TEST(BoxTracker, AFrameRateChangeKeepsTheFilterAlike) {
+  // Q scales with dt, so at 15 fps the predicted spread after one second is the same as at 30.
+  const Camera cam = synth::camera(640, 480);
+  double spread[2] = {0.0, 0.0};
+  for (int r = 0; r < 2; ++r) {
+    const double dt = r == 0 ? kDt : 2 * kDt;
+    const auto tracker = BoxTracker::create({}, cam);
+    int k = 0;
+    for (; k * dt < 1.0; ++k) tracker->update({person_at(cam, 0.0, 2.5)}, k * dt);
+    for (int m = 0; m < 5; ++m, ++k) tracker->update({}, k * dt);  // drift apart by velocity
+    spread[r] = tracker->tracks().at(0).box.cx();
+  }
+  EXPECT_NEAR(spread[0], spread[1], 1.0);
+}
+
+TEST(BoxTrackerParams, ValidateNamesTheField) {
+  const Camera cam = synth::camera();
+  BoxTrackerParams p;
+  p.min_hits = 0;
+  try {
+    BoxTracker::create(p, cam);
+    FAIL() << "min_hits = 0 accepted";
+  } catch (const InvalidParams& e) {
+    EXPECT_NE(std::string(e.what()).find("min_hits"), std::string::npos);
+  }
+  p = BoxTrackerParams{};
+  p.distance_noise = -0.01;
+  EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
+  p = BoxTrackerParams{};
+  p.gate_mahalanobis2 = 0.0;
+  EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
+  Camera bad = cam;
+  bad.pinhole.fx = 0.0;
+  EXPECT_THROW(BoxTracker::create({}, bad), InvalidParams);
+}
+
+}  // namespace
+}  // namespace orient

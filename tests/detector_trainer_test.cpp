@@ -1,0 +1,144 @@
+#include "orient/detector_trainer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+
+#include "orient/error.hpp"
+#include "support/trained_detector.hpp"
+
+namespace orient {
+namespace {
+
+TEST(DetectorTrainer, TrainsASeparatingModelAndReportsProgress) {
+  const std::vector<TrainingFrame> frames = synth::training_frames(40, 10, 7);
+  std::size_t collected = 0, trainings = 0, mined = 0;
+  TrainingProgress last;
+  const auto t0 = std::chrono::steady_clock::now();
+  const TrainingResult r =
+      DetectorTrainer(synth::small_training_params()).train(frames, [&](const TrainingProgress& p) {
+        collected += p.stage == TrainingProgress::Stage::collecting;
+        trainings += p.stage == TrainingProgress::Stage::training;
+        mined += p.stage == TrainingProgress::Stage::mining;
+        last = p;
+      });
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  RecordProperty("training_seconds", std::to_string(seconds));
+  EXPECT_EQ(collected, frames.size());
+  EXPECT_EQ(mined, r.summary.hard_negatives_per_round.size() * frames.size());
+  EXPECT_EQ(trainings, 1 + (r.summary.hard_negatives_per_round.empty() ||
+                                    r.summary.hard_negatives_per_round[0] == 0
+                                ? 0u
+                                : 1u));
+  EXPECT_EQ(last.positives, r.summary.positives);
+
+  // 40 boxes x (1 + 2 jittered) x 2 mirrored.
+  EXPECT_EQ(r.summary.positives + 6 * r.summary.skipped_boxes, 240u);
+  EXPECT_GE(r.summary.negatives, 300u);
+  EXPECT_GT(r.summary.support_vectors, 0);
+  EXPECT_GE(r.summary.training_accuracy, 0.97);
+  EXPECT_EQ(r.model.layout(), HogDepthLayout{});
+}
+
+TEST(DetectorTrainer, HardNegativeMiningAddsWhatTheModelGotWrong) {
+  const std::vector<TrainingFrame> frames = synth::training_frames(20, 20, 3);
+  DetectorTrainerParams p;
+  p.hard_negative_rounds = 0;
+  p.proposal_negatives_per_frame = 1;  // a deliberately weak first model
+  p.random_negatives_per_frame = 1;
+  const TrainingResult weak = DetectorTrainer(p).train(frames);
+  EXPECT_TRUE(weak.summary.hard_negatives_per_round.empty());
+
+  // Count the weak model's false alarms on the training frames, then mine them.
+  const auto weak_detector = HogDepthDetector::create(p.detector, weak.model);
+  std::size_t false_alarms = 0;
+  for (const TrainingFrame& f : frames)
+    for (const Detection& d : weak_detector->score_windows(f.frame, f.camera)) {
+      double best = 0.0;
+      for (const Box& t : f.persons) best = std::max(best, iou(d.box, t));
+      false_alarms += d.score >= 0.0 && best <= p.negative_max_iou;
+    }
+  ASSERT_GT(false_alarms, 0u) << "the weak model should make mistakes for this test to mean much";
+
+  p.hard_negative_rounds = 2;
+  const TrainingResult mined = DetectorTrainer(p).train(frames);
+  ASSERT_FALSE(mined.summary.hard_negatives_per_round.empty());
+  EXPECT_GT(mined.summary.hard_negatives_per_round[0], 0u);
+  EXPECT_EQ(
+      mined.summary.negatives, weak.summary.negatives + [&] {
+        std::size_t n = 0;
+        for (std::size_t h : mined.summary.hard_negatives_per_round) n += h;
+        return n;
+      }());
+  const auto detector = HogDepthDetector::create(p.detector, mined.model);
+  std::size_t remaining = 0;
+  for (const TrainingFrame& f : frames)
+    for (const Detection& d : detector->score_windows(f.frame, f.camera)) {
+      double best = 0.0;
+      for (const Box& t : f.persons) best = std::max(best, iou(d.box, t));
+      remaining += d.score >= 0.0 && best <= p.negative_max_iou;
+    }
+  EXPECT_LT(remaining, false_alarms);
+}
+
+TEST(DetectorTrainer, TheSameSeedGivesTheSameModel) {
+  const std::vector<TrainingFrame> frames = synth::training_frames(12, 4, 5);
+  DetectorTrainerParams p;
+  p.hard_negative_rounds = 0;
+  const TrainingResult a = DetectorTrainer(p).train(frames);
+  const TrainingResult b = DetectorTrainer(p).train(frames);
+  EXPECT_EQ(a.model.weights(), b.model.weights());
+  EXPECT_EQ(a.model.bias(), b.model.bias());
+  p.seed = 99;
+  const TrainingResult c = DetectorTrainer(p).train(frames);
+  EXPECT_NE(a.model.weights(), c.model.weights());
+}
+
+TEST(DetectorTrainer, LoadsFramesOnDemandThroughTheLoader) {
+  const std::vector<TrainingFrame> frames = synth::training_frames(10, 2, 9);
+  DetectorTrainerParams p;
+  p.hard_negative_rounds = 1;
+  std::vector<std::size_t> calls;
+  const TrainingResult r = DetectorTrainer(p).train(frames.size(), [&](std::size_t i) {
+    calls.push_back(i);
+    return frames[i];
+  });
+  // Once for collecting, once per mining round that ran, in order.
+  const std::size_t passes = 1 + r.summary.hard_negatives_per_round.size();
+  ASSERT_EQ(calls.size(), passes * frames.size());
+  for (std::size_t k = 0; k < calls.size(); ++k) EXPECT_EQ(calls[k], k % frames.size());
+}
+
+TEST(DetectorTrainer, RejectsBadFramesAndDataWithoutBothClasses) {
+  std::vector<TrainingFrame> frames = synth::training_frames(2, 0, 1);
+  frames[1].frame.depth = cv::Mat(100, 100, CV_16UC1, cv::Scalar(1000));
+  try {
+    DetectorTrainer().train(frames);
+    FAIL() << "a frame of the wrong size was accepted";
+  } catch (const BadInput& e) {
+    EXPECT_EQ(e.file(), "training frame 1");
+  }
+  // Person-free frames only: no positives.
+  EXPECT_THROW(DetectorTrainer().train(synth::training_frames(0, 3, 1)), InvalidParams);
+}
+
+TEST(DetectorTrainerParams, ValidateNamesTheField) {
+  DetectorTrainerParams p;
+  p.svm_c = 0.0;
+  try {
+    DetectorTrainer t(p);
+    FAIL() << "C = 0 accepted";
+  } catch (const InvalidParams& e) {
+    EXPECT_NE(std::string(e.what()).find("svm_c"), std::string::npos);
+  }
+  p = DetectorTrainerParams{};
+  p.negative_max_iou = 1.5;
+  EXPECT_THROW(DetectorTrainer{p}, InvalidParams);
+  p = DetectorTrainerParams{};
+  p.detector.nms_iou = -1.0;
+  EXPECT_THROW(DetectorTrainer{p}, InvalidParams);
+}
+
+}  // namespace
+}  // namespace orient

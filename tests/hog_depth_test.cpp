@@ -1,0 +1,201 @@
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "orient/detector.hpp"
+#include "orient/error.hpp"
+#include "support/trained_detector.hpp"
+
+namespace orient {
+namespace {
+
+// One model for the suite, trained on synthetic scenes (not the test scenes below).
+class HogDepthDetectorTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    trained_ = std::make_unique<TrainingResult>(synth::train_small_detector());
+  }
+  static void TearDownTestSuite() { trained_.reset(); }
+
+  static std::unique_ptr<HogDepthDetector> detector(const HogDepthDetectorParams& p = {}) {
+    return HogDepthDetector::create(p, trained_->model);
+  }
+
+  // A person facing alpha_deg at distance d, a pole beside them, a tall cabinet on the other
+  // side and a wall behind.
+  static synth::Rendered scene(double d, double alpha_deg, const Camera& cam = synth::camera()) {
+    synth::Scene s;
+    synth::add_floor(s);
+    synth::add_wall(s, 5.5);
+    synth::add_person(s, 0.15, d, alpha_deg);
+    synth::add_pole(s, 0.15 + 0.45 * d, d + 0.3);
+    synth::add_box(s, 0.15 - 0.45 * d, d, 0.25, 0.2, 1.7);
+    return synth::render(s, cam);
+  }
+
+  static std::unique_ptr<TrainingResult> trained_;
+};
+std::unique_ptr<TrainingResult> HogDepthDetectorTest::trained_;
+
+TEST_F(HogDepthDetectorTest, FindsThePersonAndNotThePoleOrTheCabinet) {
+  const Camera cam = synth::camera();
+  const auto det = detector();
+  for (double d : {1.5, 2.5, 3.5})
+    for (double alpha : {0.0, 90.0, -150.0}) {
+      const synth::Rendered r = scene(d, alpha);
+      const std::vector<Detection> found = det->detect(r.frame, cam);
+      ASSERT_EQ(found.size(), 1u) << "at " << d << " m, alpha " << alpha;
+      EXPECT_GE(iou(found[0].box, r.persons[0]), 0.5) << "at " << d << " m, alpha " << alpha;
+      EXPECT_GT(found[0].score, 0.0);
+      // depth_m is the visible torso, in front of the body's axis: by its semi-axis (0.11 m)
+      // facing the camera, by up to an arm's reach side-on (the near arm covers the torso).
+      if (alpha == 0.0) {
+        EXPECT_NEAR(found[0].depth_m, d - 0.1, 0.03) << "at " << d << " m";
+      }
+      EXPECT_LT(found[0].depth_m, d);
+      EXPECT_GT(found[0].depth_m, d - 0.3);
+    }
+}
+
+TEST_F(HogDepthDetectorTest, MultiscaleSearchFindsThePersonToo) {
+  const Camera cam = synth::camera();
+  HogDepthDetectorParams p;
+  p.search = SearchMode::multiscale;
+  p.max_range_m = 4.0;  // keeps the blind pyramid small enough for a unit test
+  p.multiscale_stride_cells = 2;
+  const auto det = detector(p);
+  for (double d : {1.5, 2.5, 3.5}) {
+    const synth::Rendered r = scene(d, 30.0);
+    const std::vector<Detection> found = det->detect(r.frame, cam);
+    ASSERT_FALSE(found.empty()) << "at " << d << " m";
+    // Best first: the best window is the person.
+    EXPECT_GE(iou(found[0].box, r.persons[0]), 0.5) << "at " << d << " m";
+  }
+}
+
+TEST_F(HogDepthDetectorTest, FindsAPersonWhoseHeadIsCutByTheTopOfTheImage) {
+  const Camera cam = synth::camera();
+  synth::Scene s;
+  synth::add_floor(s);
+  synth::add_wall(s, 4.0);
+  synth::add_person(s, 0.1, 1.0, 20.0);  // the view ends 1.66 m up at 1 m: below the head top
+  const synth::Rendered r = synth::render(s, cam);
+  ASSERT_EQ(r.persons[0].y, 0.0);
+  const std::vector<Detection> found = detector()->detect(r.frame, cam);
+  ASSERT_FALSE(found.empty());
+  EXPECT_GE(iou(found[0].box, r.persons[0]), 0.5);
+  EXPECT_GE(found[0].box.y, 0.0) << "the box is clipped to what is seen";
+}
+
+TEST_F(HogDepthDetectorTest, ScoreWindowsSeesEveryCandidateAndDetectKeepsTheGoodOnes) {
+  const Camera cam = synth::camera();
+  const synth::Rendered r = scene(2.5, 0.0);
+  HogDepthDetectorParams all;
+  all.cascade_margin = 1e9;  // score every proposed window
+  const auto det = detector(all);
+  const std::vector<Detection> scored = det->score_windows(r.frame, cam);
+  EXPECT_EQ(scored.size(), propose_windows(r.frame, cam, all).size());
+  std::size_t positive = 0;
+  for (const Detection& d : scored) positive += d.score >= all.score_threshold;
+  const std::vector<Detection> found = det->detect(r.frame, cam);
+  EXPECT_GE(positive, found.size());
+  EXPECT_LT(found.size(), scored.size());
+
+  // The cascade skips the other windows of blobs whose first window scores low.
+  EXPECT_LT(detector()->score_windows(r.frame, cam).size(), scored.size());
+  EXPECT_EQ(detector()->detect(r.frame, cam).size(), found.size());
+}
+
+TEST_F(HogDepthDetectorTest, ReadsFloatFramesLikeSixteenBitOnes) {
+  const Camera cam = synth::camera();
+  const synth::Rendered r = scene(2.5, 60.0);
+  DepthFrame metres = r.frame;
+  metres.depth = r.frame.metres();
+  const auto det = detector();
+  const std::vector<Detection> a = det->detect(r.frame, cam), b = det->detect(metres, cam);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].box, b[i].box);
+    EXPECT_NEAR(a[i].score, b[i].score, 1e-6);
+  }
+}
+
+TEST_F(HogDepthDetectorTest, EmptyZeroAndMisfitFramesNeverCrash) {
+  const Camera cam = synth::camera();
+  const auto det = detector();
+  DepthFrame zeros;
+  zeros.depth = cv::Mat(cam.pinhole.height, cam.pinhole.width, CV_16UC1, cv::Scalar(0));
+  EXPECT_TRUE(det->detect(zeros, cam).empty());
+  EXPECT_TRUE(det->score_windows(zeros, cam).empty());
+
+  // Nothing but a wall and the floor: nobody.
+  synth::Scene s;
+  synth::add_floor(s);
+  synth::add_wall(s, 2.0);
+  EXPECT_TRUE(det->detect(synth::render(s, cam).frame, cam).empty());
+
+  EXPECT_THROW(det->detect(DepthFrame{}, cam), BadInput);
+  DepthFrame small;
+  small.depth = cv::Mat(120, 160, CV_16UC1, cv::Scalar(2000));
+  EXPECT_THROW(det->detect(small, cam), BadInput);
+  DepthFrame colour;
+  colour.depth = cv::Mat(cam.pinhole.height, cam.pinhole.width, CV_8UC3, cv::Scalar(1, 2, 3));
+  EXPECT_THROW(det->detect(colour, cam), BadInput);
+  DepthFrame nan;
+  nan.depth = cv::Mat(cam.pinhole.height, cam.pinhole.width, CV_32FC1, cv::Scalar(2.0f));
+  nan.depth.at<float>(10, 10) = std::nanf("");
+  EXPECT_THROW(det->detect(nan, cam), BadInput);
+
+  // A depth frame of spikes and holes: whatever comes out lies inside the image.
+  DepthFrame noise;
+  noise.depth = cv::Mat(cam.pinhole.height, cam.pinhole.width, CV_16UC1);
+  cv::randu(noise.depth, 0, 7000);
+  for (const Detection& d : det->detect(noise, cam)) {
+    EXPECT_GE(d.box.x, 0.0);
+    EXPECT_LE(d.box.right(), cam.pinhole.width);
+  }
+}
+
+TEST_F(HogDepthDetectorTest, CreateChecksParamsAndTheModelsLayout) {
+  HogDepthDetectorParams p;
+  p.min_range_m = 7.0;  // beyond max_range_m
+  try {
+    detector(p);
+    FAIL() << "min_range_m > max_range_m accepted";
+  } catch (const InvalidParams& e) {
+    EXPECT_NE(std::string(e.what()).find("min_range_m"), std::string::npos);
+  }
+  p = HogDepthDetectorParams{};
+  p.layout.depth_gain_per_m = 100.0;
+  try {
+    detector(p);
+    FAIL() << "a layout other than the model's accepted";
+  } catch (const InvalidParams& e) {
+    EXPECT_NE(std::string(e.what()).find("layout"), std::string::npos);
+  }
+  for (auto bad : {+[](HogDepthDetectorParams& q) { q.nms_iou = 1.5; },
+                   +[](HogDepthDetectorParams& q) { q.scale_step = 1.0; },
+                   +[](HogDepthDetectorParams& q) { q.grid_step_px = 0; },
+                   +[](HogDepthDetectorParams& q) { q.cut_head_top_m = 0.5; },
+                   +[](HogDepthDetectorParams& q) { q.position.front_quantile = 2.0; }}) {
+    HogDepthDetectorParams q;
+    bad(q);
+    EXPECT_THROW(detector(q), InvalidParams);
+  }
+}
+
+TEST_F(HogDepthDetectorTest, ADetectorFromALoadedModelScoresLikeTheOriginal) {
+  const std::string path = ::testing::TempDir() + "/hog_depth_test.model";
+  trained_->model.save(path);
+  const auto loaded = HogDepthDetector::create({}, DetectorModel::load(path));
+  std::remove(path.c_str());
+  const Camera cam = synth::camera();
+  const synth::Rendered r = scene(2.5, -60.0);
+  const std::vector<Detection> a = detector()->score_windows(r.frame, cam);
+  const std::vector<Detection> b = loaded->score_windows(r.frame, cam);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].score, b[i].score);
+}
+
+}  // namespace
+}  // namespace orient
