@@ -1,1 +1,2 @@
-
+# Command-line programs built on orient.
+add_subdirectory(orient-cli)

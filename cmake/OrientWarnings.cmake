@@ -2,7 +2,10 @@
 # with add_subdirectory() does not inherit them.
 option(ORIENT_WERROR "Treat compiler warnings as errors" OFF)
 function(orient_target_warnings target)
+  # GCC 12 reports false -Wmaybe-uninitialized on copies of empty std::optional<Eigen::Vector3d>
+  # (GCC bug 105562 and relatives) at -O2; clang has no such false positive.
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>
     $<$<BOOL:${ORIENT_WERROR}>:-Werror>)
 endfunction()
 
