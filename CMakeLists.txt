@@ -26,6 +26,7 @@ find_package(OpenCV REQUIRED COMPONENTS ${ORIENT_OPENCV_COMPONENTS})
 find_package(libsvm REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_subdirectory(src)

@@ -5,7 +5,23 @@ add_library(orient
   core/camera.cpp
   core/depth_frame.cpp
   core/error.cpp
+  io/dataset.cpp
+  io/depth_source.cpp
+  io/labels.cpp
+  io/results.cpp
   core/kalman.cpp
+  viz/draw.cpp
+  detector/depth_window.cpp
+  detector/detector_trainer.cpp
+  detector/hog_depth.cpp
+  detector/hog_features.cpp
+  detector/nms.cpp
+  detector/proposals.cpp
+  detector/svm_model.cpp
+  tracker/assignment.cpp
+  tracker/box_tracker.cpp
+  tracker/position.cpp
+  eval/detection_metrics.cpp
 )
 add_library(orient::orient ALIAS orient)
 set_target_properties(orient PROPERTIES EXPORT_NAME orient VERSION ${PROJECT_VERSION}
