@@ -1,0 +1,178 @@
+// orient-cli train-detector: trains the depth upper-body detector on labelled dataset folders.
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+
+#include "commands.hpp"
+#include "orient/depth_source.hpp"
+#include "orient/detector_trainer.hpp"
+#include "orient/error.hpp"
+#include "orient/labels.hpp"
+
+namespace orient::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// The dataset folders of `paths`: each folder itself when it holds camera.yaml (or is a TUM
+/// sequence), else its immediate subfolders that do (a `synth --scenario train` output).
+std::vector<std::string> expand_dataset_folders(const std::vector<std::string>& paths) {
+  std::vector<std::string> out;
+  for (const std::string& p : paths) {
+    const fs::path dir(p);
+    if (!fs::is_directory(dir)) throw BadInput(p, "no such folder");
+    if (fs::exists(dir / "camera.yaml") || fs::exists(dir / "depth.txt")) {
+      out.push_back(p);
+      continue;
+    }
+    std::vector<std::string> subs;
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.is_directory() && fs::exists(e.path() / "camera.yaml"))
+        subs.push_back(e.path().string());
+    if (subs.empty()) throw BadInput(p, "neither a dataset folder nor a folder of dataset folders");
+    std::sort(subs.begin(), subs.end());
+    out.insert(out.end(), subs.begin(), subs.end());
+  }
+  return out;
+}
+
+struct LabelledSource {
+  std::unique_ptr<DepthSource> source;
+  std::map<std::int64_t, FrameLabel> labels;
+};
+
+/// A training frame: which source, which index in it, and its ground-truth boxes.
+struct FrameRef {
+  std::size_t source = 0;
+  std::size_t index = 0;
+  std::vector<Box> persons;
+};
+
+}  // namespace
+
+void register_train_detector(CLI::App& app, const GlobalOptions& g) {
+  struct Options {
+    std::vector<std::string> data;
+    std::string out;
+    DetectorTrainerParams params;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "train-detector", "Train the depth upper-body detector on labelled dataset folders");
+  cmd->add_option("DATA", o->data,
+                  "Labelled dataset folders, or folders of them (e.g. synth train's shard-NNN)")
+      ->required();
+  cmd->add_option("--out", o->out, "Model file to write")->required();
+  cmd->add_option("--rounds", o->params.hard_negative_rounds, "Hard-negative mining rounds")
+      ->check(CLI::Range(0, 20))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->params.seed, "Seed of jitter and random negatives")
+      ->capture_default_str();
+  cmd->add_option("--jitter", o->params.jitter_copies,
+                  "Jittered copies per ground-truth box (each also mirrored)")
+      ->check(CLI::Range(0, 20))
+      ->capture_default_str();
+  cmd->add_option("--proposal-negatives", o->params.proposal_negatives_per_frame,
+                  "Negatives per frame from the detector's own candidate windows")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  cmd->add_option("--random-negatives", o->params.random_negatives_per_frame,
+                  "Random person-sized negatives per frame")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  cmd->callback([o, &g] {
+    std::vector<LabelledSource> sources;
+    std::vector<FrameRef> refs;
+    std::size_t unlabelled = 0, unboxed = 0;
+    for (const std::string& dir : expand_dataset_folders(o->data)) {
+      LabelledSource s;
+      s.source = open_depth_source(dir);
+      if (s.source->info().labels_path.empty()) throw BadInput(dir, "has no labels.jsonl");
+      s.labels = read_labels(s.source->info().labels_path);
+      const auto& numbers = s.source->info().frame_numbers;
+      for (std::size_t i = 0; i < numbers.size(); ++i) {
+        const auto it = s.labels.find(numbers[i]);
+        if (it == s.labels.end()) {
+          ++unlabelled;
+          continue;
+        }
+        FrameRef r{sources.size(), i, {}};
+        bool all_boxed = true;
+        for (const PersonLabel& p : it->second.persons) {
+          if (!p.bbox)
+            all_boxed = false;
+          else
+            r.persons.push_back(*p.bbox);
+        }
+        if (!all_boxed) {
+          ++unboxed;
+          continue;
+        }
+        refs.push_back(std::move(r));
+      }
+      sources.push_back(std::move(s));
+    }
+    std::cerr << "train-detector: " << refs.size() << " labelled frames from " << sources.size()
+              << " folder(s)";
+    if (unlabelled > 0) std::cerr << ", " << unlabelled << " unlabelled frames skipped";
+    if (unboxed > 0) std::cerr << ", " << unboxed << " frames with a person without bbox skipped";
+    std::cerr << "\n";
+    if (refs.empty()) throw BadInput(o->data.front(), "no labelled frames to train on");
+
+    const TrainingFrameLoader load = [&](std::size_t k) {
+      const FrameRef& r = refs[k];
+      DepthSource& src = *sources[r.source].source;
+      if (src.position() != r.index) src.seek(r.index);
+      TrainingFrame t;
+      if (!src.read(t.frame)) throw BadInput(src.info().path, "frame vanished while training");
+      t.camera = src.camera();
+      t.persons = r.persons;
+      return t;
+    };
+    std::optional<Progress> bar;
+    std::string bar_label;
+    const TrainingProgressCallback progress = [&](const TrainingProgress& p) {
+      if (p.stage == TrainingProgress::Stage::training) {
+        if (bar) bar->finish();
+        bar.reset();
+        bar_label.clear();
+        if (!g.quiet)
+          std::cerr << "train-detector: round " << p.round << ": libsvm on " << p.positives
+                    << " positives, " << p.negatives << " negatives\n";
+        return;
+      }
+      const std::string label = p.stage == TrainingProgress::Stage::collecting
+                                    ? std::string("train-detector collecting")
+                                    : "train-detector mining round " + std::to_string(p.round);
+      if (!bar || label != bar_label) {
+        if (bar) bar->finish();
+        bar.emplace(label, p.frames, g);
+        bar_label = label;
+      }
+      bar->update(p.frame);
+    };
+    const TrainingResult result = DetectorTrainer(o->params).train(refs.size(), load, progress);
+    if (bar) bar->finish();
+    result.model.save(o->out);
+    const TrainingSummary& s = result.summary;
+    std::cout << "frames:            " << s.frames << "\n"
+              << "positives:         " << s.positives
+              << " (jittered and mirrored copies included)\n"
+              << "negatives:         " << s.negatives << " (hard negatives included)\n";
+    std::cout << "hard negatives:    ";
+    if (s.hard_negatives_per_round.empty()) std::cout << "none mined";
+    for (std::size_t k = 0; k < s.hard_negatives_per_round.size(); ++k)
+      std::cout << (k ? ", " : "") << "round " << k + 1 << ": " << s.hard_negatives_per_round[k];
+    std::cout << "\n"
+              << "skipped boxes:     " << s.skipped_boxes << " (no valid depth)\n"
+              << "support vectors:   " << s.support_vectors << "\n"
+              << "training accuracy: " << 100.0 * s.training_accuracy << " %\n"
+              << "model:             " << o->out << "\n";
+  });
+}
+
+}  // namespace orient::cli

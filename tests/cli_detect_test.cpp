@@ -1,0 +1,153 @@
+// orient-cli train-detector, detect and eval-detect end to end (the built binary on a tiny
+// simulated folder and the shipped model).
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "orient/results.hpp"
+
+#ifndef ORIENT_CLI
+#error "ORIENT_CLI (the path of the orient-cli binary) must be defined by the build"
+#endif
+
+namespace orient {
+namespace {
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  TempDir() {
+    const auto* t = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() / (std::string("orient_") + t->test_suite_name() + "_" +
+                                         t->name() + "_" + std::to_string(::getpid()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+CliRun run_cli(const fs::path& tmp, const std::vector<std::string>& args) {
+  std::string cmd = quote(ORIENT_CLI);
+  for (const std::string& a : args) cmd += " " + quote(a);
+  const fs::path out = tmp / "stdout.txt", err = tmp / "stderr.txt";
+  cmd += " >" + quote(out.string()) + " 2>" + quote(err.string()) + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_file(out);
+  r.err = read_file(err);
+  return r;
+}
+
+const std::string kShippedModel = std::string(ORIENT_SOURCE_DIR) + "/models/detector.model";
+
+/// A small simulated folder: one person standing, 5 frames.
+fs::path tiny_folder(const fs::path& tmp) {
+  const fs::path ds = tmp / "static";
+  const CliRun r = run_cli(tmp, {"--quiet", "synth", "--scenario", "static", "--frames", "5",
+                                 "--seed", "901", "--out", ds.string()});
+  EXPECT_EQ(r.code, 0) << r.err;
+  return ds;
+}
+
+TEST(CliDetect, WritesOneValidLinePerFrame) {
+  TempDir tmp;
+  const fs::path ds = tiny_folder(tmp.path());
+  const fs::path out = tmp.path() / "run.jsonl";
+  const fs::path overlay = tmp.path() / "overlay";
+  const CliRun r = run_cli(tmp.path(), {"--quiet", "detect", ds.string(), "--model", kShippedModel,
+                                        "--out", out.string(), "--overlay", overlay.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<FrameResult> results = read_results(out.string());
+  ASSERT_EQ(results.size(), 5u);
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    EXPECT_EQ(results[k].frame, static_cast<std::int64_t>(k));
+    for (const PersonEstimate& p : results[k].persons) {
+      EXPECT_GT(p.track_id, 0);
+      EXPECT_FALSE(p.orientation_deg.has_value());  // no orientation stage yet: null
+    }
+  }
+  // The person is tracked once the tracker has confirmed them (3 hits).
+  EXPECT_EQ(results.back().persons.size(), 1u);
+  EXPECT_TRUE(fs::exists(overlay / "000004.png"));
+  // Every line is a JSON object with the run output's keys.
+  std::istringstream lines(read_file(out));
+  for (std::string line; std::getline(lines, line);) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    EXPECT_TRUE(j.contains("frame") && j.contains("timestamp_s") && j.contains("persons"));
+  }
+}
+
+TEST(CliDetect, CorruptModelIsBadInput) {
+  TempDir tmp;
+  const fs::path ds = tiny_folder(tmp.path());
+  std::string text = read_file(kShippedModel);
+  ASSERT_GT(text.size(), 100u);
+  text[text.size() - 10] = text[text.size() - 10] == '1' ? '2' : '1';
+  const fs::path bad = tmp.path() / "bad.model";
+  std::ofstream(bad, std::ios::binary) << text;
+  const CliRun r =
+      run_cli(tmp.path(), {"detect", ds.string(), "--model", bad.string(), "--out", "-"});
+  EXPECT_EQ(r.code, 3);
+  EXPECT_EQ(r.err.rfind("orient-cli: error: " + bad.string() + ": ", 0), 0u) << r.err;
+  const CliRun missing =
+      run_cli(tmp.path(), {"detect", ds.string(), "--model", (tmp.path() / "none.model").string()});
+  EXPECT_EQ(missing.code, 3);
+  EXPECT_NE(missing.err.find("none.model"), std::string::npos) << missing.err;
+}
+
+TEST(CliEvalDetect, JsonFields) {
+  TempDir tmp;
+  const fs::path ds = tiny_folder(tmp.path());
+  const CliRun r = run_cli(
+      tmp.path(), {"--quiet", "eval-detect", ds.string(), "--json", "--model", kShippedModel});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"], 5);
+  EXPECT_EQ(j["labelled_frames"], 5);
+  for (const char* part : {"detector", "tracker"})
+    for (const char* key : {"recall", "precision", "false_positives_per_100_frames",
+                            "mean_position_error_m", "id_switches"})
+      EXPECT_TRUE(j[part].contains(key)) << part << "." << key;
+  EXPECT_TRUE(j["detector"].contains("average_precision"));
+  EXPECT_GE(j["detector"]["recall"].get<double>(), 0.8);
+  EXPECT_GT(j["ms_per_frame"]["total"].get<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace orient
