@@ -25,7 +25,7 @@ void register_synth(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--seed", o->scenario.seed, "Random seed; the same seed gives the same data")
       ->capture_default_str();
   cmd->add_option("--frames", o->scenario.frames, "Frames to render (0 = the scenario's own length)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(CLI::Range(0, 10000000))
       ->capture_default_str();
   cmd->add_option("--sensor", o->sensor,
                   "Depth sensor model (default kinect1; train: kinect1/tof/stereo by shard)")
@@ -38,7 +38,7 @@ void register_synth(CLI::App& app, const GlobalOptions& g) {
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   cmd->add_option("--shard-frames", o->synth.shard_frames, "train: frames per shard folder")
-      ->check(CLI::PositiveNumber)
+      ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
   cmd->add_flag("--force", o->synth.overwrite, "Write into a non-empty output folder");
   cmd->callback([o, &g] {
