@@ -24,6 +24,7 @@ set(ORIENT_OPENCV_COMPONENTS core imgproc imgcodecs objdetect video)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS ${ORIENT_OPENCV_COMPONENTS})
 find_package(libsvm REQUIRED)
+find_package(liblinear REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
@@ -56,6 +57,6 @@ if(ORIENT_INSTALL)
     COMPATIBILITY SameMinorVersion)
   install(FILES "${CMAKE_CURRENT_BINARY_DIR}/orientConfig.cmake"
     "${CMAKE_CURRENT_BINARY_DIR}/orientConfigVersion.cmake"
-    cmake/Findlibsvm.cmake cmake/FindOpenCV.cmake
+    cmake/Findlibsvm.cmake cmake/Findliblinear.cmake cmake/FindOpenCV.cmake
     DESTINATION "${ORIENT_CMAKE_DIR}")
 endif()

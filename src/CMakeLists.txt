@@ -10,6 +10,7 @@ add_library(orient
   io/labels.cpp
   io/results.cpp
   core/kalman.cpp
+  core/model_file.cpp
   viz/draw.cpp
   detector/depth_window.cpp
   detector/detector_trainer.cpp
@@ -32,7 +33,7 @@ target_include_directories(orient PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(orient
   PUBLIC Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE libsvm::libsvm fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  PRIVATE libsvm::libsvm liblinear::liblinear fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 orient_target_defaults(orient)
 
 # The simulator: a library of its own so robot code need not link it.

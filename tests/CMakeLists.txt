@@ -7,6 +7,8 @@ function(orient_add_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE orient::orient ${ARG_LIBS} GTest::gtest_main)
+  # Internal headers (src/) are reachable so that internal units get their own tests.
+  target_include_directories(${name}_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name}_test PRIVATE
     ORIENT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     ORIENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -32,6 +34,7 @@ if(TARGET orient-cli)
   add_dependencies(cli_detect_test orient-cli)
 endif()
 orient_add_test(kalman)
+orient_add_test(model_file LIBS libsvm::libsvm)
 orient_add_test(draw)
 orient_add_test(scenario LIBS orient::sim)
 orient_add_test(render LIBS orient::sim opencv_objdetect)

@@ -2,6 +2,7 @@
 #include <svm.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "detector/svm_model.hpp"
 #include "orient/detector.hpp"
 #include "orient/error.hpp"
 
@@ -273,6 +275,72 @@ TEST(DetectorModel, RoundsWeightsToTheFilesPrecision) {
   w[0] = 0.123456789123;
   const DetectorModel m(HogDepthLayout{}, w, 0.0);
   EXPECT_EQ(m.weights()[0], 0.12345679);
+}
+
+}  // namespace
+}  // namespace orient
+
+namespace orient {
+namespace {
+
+TEST(TrainLinearSvm, FindsTheSameClassifierAsLibsvm) {
+  // Noisy, overlapping classes: the C-SVC's solution depends on C, and liblinear's dual
+  // coordinate descent must land where libsvm's SMO does. The classes are balanced, so the
+  // one difference, liblinear's regularised bias, moves the solution only slightly.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int dim = 40, n = 400;
+  std::vector<std::vector<float>> features(n, std::vector<float>(dim));
+  std::vector<int> labels(n);
+  std::vector<std::vector<svm_node>> rows(n);
+  std::vector<svm_node*> x(n);
+  std::vector<double> y(n);
+  for (int i = 0; i < n; ++i) {
+    labels[i] = i % 2 ? 1 : -1;
+    y[i] = labels[i];
+    for (int j = 0; j < dim; ++j) {
+      features[i][j] = static_cast<float>(g(rng) + (j < 5 ? 0.6 * labels[i] : 0.0));
+      rows[i].push_back({j + 1, features[i][j]});
+    }
+    rows[i].push_back({-1, 0.0});
+    x[i] = rows[i].data();
+  }
+  const detail::LinearSvm ours = detail::train_linear_svm(features, labels, {1.0, 1e-4});
+
+  svm_problem prob{n, y.data(), x.data()};
+  svm_parameter param{};
+  param.svm_type = C_SVC;
+  param.kernel_type = LINEAR;
+  param.cache_size = 10;
+  param.eps = 1e-5;
+  param.C = 1.0;
+  svm_set_print_string_function([](const char*) {});
+  svm_model* lib = svm_train(&prob, &param);
+  ASSERT_NE(lib, nullptr);
+  const double sign = lib->label[0] == 1 ? 1.0 : -1.0;
+  std::vector<double> w(dim, 0.0);
+  for (int i = 0; i < lib->l; ++i)
+    for (const svm_node* p = lib->SV[i]; p->index != -1; ++p)
+      w[p->index - 1] += sign * lib->sv_coef[0][i] * p->value;
+  double dot = 0.0, n_ours = 0.0, n_lib = 0.0;
+  for (int j = 0; j < dim; ++j) {
+    dot += ours.weights[j] * w[j];
+    n_ours += ours.weights[j] * ours.weights[j];
+    n_lib += w[j] * w[j];
+  }
+  EXPECT_GT(dot / std::sqrt(n_ours * n_lib), 0.995) << "the same direction";
+  EXPECT_NEAR(std::sqrt(n_ours / n_lib), 1.0, 0.05) << "the same margin";
+  EXPECT_NEAR(ours.bias, -sign * lib->rho[0], 0.05);
+  int agree = 0;
+  for (int i = 0; i < n; ++i) {
+    double mine = ours.bias, theirs = 0.0;
+    for (int j = 0; j < dim; ++j) mine += ours.weights[j] * features[i][j];
+    svm_predict_values(lib, rows[i].data(), &theirs);
+    agree += (mine > 0) == (sign * theirs > 0);
+  }
+  EXPECT_GE(agree, n - 4);
+  EXPECT_NEAR(ours.support_vectors, lib->l, 0.2 * lib->l) << "libsvm also counts some just outside";
+  svm_free_and_destroy_model(&lib);
 }
 
 }  // namespace

@@ -141,7 +141,7 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
         bar.reset();
         bar_label.clear();
         if (!g.quiet)
-          std::cerr << "train-detector: round " << p.round << ": libsvm on " << p.positives
+          std::cerr << "train-detector: round " << p.round << ": SVM on " << p.positives
                     << " positives, " << p.negatives << " negatives\n";
         return;
       }

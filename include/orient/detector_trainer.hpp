@@ -1,6 +1,6 @@
 #pragma once
 // Training the HOG-on-depth detector (000 section 2.2: positives cropped from upper-body boxes,
-// negatives from everything else, libsvm linear C-SVC with C = 1), with rounds of hard-negative
+// negatives from everything else, a linear C-SVC with C = 1, stored as libsvm's model), with rounds of hard-negative
 // mining. Works from (depth frame, camera, ground-truth boxes) triples, so any data source (the
 // simulator, a labelled dataset folder) can feed it.
 
@@ -31,7 +31,7 @@ using TrainingFrameLoader = std::function<TrainingFrame(std::size_t index)>;
 struct TrainingProgress {
   enum class Stage {
     collecting,  ///< cropping positives and negatives (round 0)
-    training,    ///< libsvm is running
+    training,    ///< the SVM solver is running
     mining,      ///< looking for hard negatives with the current model
   };
   Stage stage = Stage::collecting;
@@ -48,8 +48,7 @@ struct DetectorTrainerParams {
   /// threshold, mines hard ones, so train with the params the detector will run with.
   HogDepthDetectorParams detector;
   double svm_c = 1.0;           ///< C-SVC cost (the 000 document's Table 2)
-  double svm_eps = 1e-3;        ///< libsvm stopping tolerance
-  double svm_cache_mb = 200.0;  ///< libsvm kernel cache, MB
+  double svm_eps = 0.01;        ///< the solver's stopping tolerance (liblinear, dual)
   /// Positives: each ground-truth box is cropped as a detector window (the box's height, the
   /// window's aspect, centred on the box), plus jitter_copies copies shifted by N(0, shift) and
   /// scaled by U(1 - scale, 1 + scale), and the left-right mirror of each when `mirror`.
@@ -81,7 +80,7 @@ struct TrainingSummary {
   std::size_t negatives = 0;      ///< including hard negatives
   std::size_t skipped_boxes = 0;  ///< ground-truth boxes without valid depth to normalise to
   std::vector<std::size_t> hard_negatives_per_round;
-  int support_vectors = 0;         ///< of the last libsvm model
+  int support_vectors = 0;         ///< training samples on or inside the last model's margin
   double training_accuracy = 0.0;  ///< share of training samples the final model gets right
 };
 
@@ -98,7 +97,7 @@ class DetectorTrainer {
   /// Trains on frames 0 .. frame_count - 1. Throws BadInput("training frame N", reason) for an
   /// invalid frame or one whose size is not its camera's, InvalidParams when there are no
   /// positives or no negatives. Memory: one feature vector (feature_size floats) per sample,
-  /// and libsvm's sparse copy while it trains; libsvm's time grows about quadratically with the
+  /// and the solver's sparse copy while it trains; its time grows about linearly with the
   /// number of samples.
   TrainingResult train(std::size_t frame_count, const TrainingFrameLoader& load,
                        const TrainingProgressCallback& progress = {}) const;

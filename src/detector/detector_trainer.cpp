@@ -58,7 +58,7 @@ class SampleSet {
 
   detail::LinearSvm fit(int round) {
     report(TrainingProgress::Stage::training, round, 0, 0);
-    return detail::train_linear_svm(features_, labels_, {p_.svm_c, p_.svm_eps, p_.svm_cache_mb});
+    return detail::train_linear_svm(features_, labels_, {p_.svm_c, p_.svm_eps});
   }
 
   double accuracy(const DetectorModel& model) const {
@@ -202,7 +202,6 @@ void DetectorTrainerParams::validate() const {
   detector.validate();
   require(std::isfinite(svm_c) && svm_c > 0.0, "svm_c", "must be positive");
   require(std::isfinite(svm_eps) && svm_eps > 0.0, "svm_eps", "must be positive");
-  require(std::isfinite(svm_cache_mb) && svm_cache_mb >= 1.0, "svm_cache_mb", "must be >= 1 MB");
   require(jitter_copies >= 0, "jitter_copies", "must be non-negative");
   require(std::isfinite(jitter_shift_rel) && jitter_shift_rel >= 0.0 && jitter_shift_rel < 0.5,
           "jitter_shift_rel", "must be in [0, 0.5)");
