@@ -95,6 +95,35 @@ TEST(BoxTracker, PredictsThroughMissedDetectionsAndDropsTheTrackLater) {
   EXPECT_FALSE(tracker->target());
 }
 
+TEST(BoxTracker, WithTheFrameACoastingTrackEndsWhenItsPlaceIsEmpty) {
+  const Camera cam = synth::camera(640, 480);
+  synth::Scene with_person, empty, occluded;
+  for (synth::Scene* s : {&with_person, &empty, &occluded}) {
+    synth::add_floor(*s);
+    synth::add_wall(*s, 5.0);
+  }
+  synth::add_person(with_person, 0.0, 2.5);
+  synth::add_box(occluded, 0.0, 1.5, 0.6, 0.2, 2.0);  // a screen between camera and person
+  const DepthFrame seen = synth::render(with_person, cam).frame;
+  const DepthFrame gone = synth::render(empty, cam).frame;
+  const DepthFrame hidden = synth::render(occluded, cam).frame;
+  const Detection d = person_at(cam, 0.0, 2.5);
+  for (const DepthFrame* next : {&seen, &gone, &hidden}) {
+    const auto tracker = BoxTracker::create({}, cam);
+    int k = 0;
+    for (; k < 5; ++k) tracker->update({d}, k * kDt, &seen);
+    const std::vector<Track> tracks = tracker->update({}, k * kDt, next);
+    // Still seen or hidden behind something nearer: coast (Fig. 14). Seen through: gone.
+    EXPECT_EQ(tracks.size(), next == &gone ? 0u : 1u);
+  }
+  // Without the frame the track coasts whatever is there.
+  const auto blind = BoxTracker::create({}, cam);
+  for (int k = 0; k < 5; ++k) blind->update({d}, k * kDt);
+  EXPECT_EQ(blind->update({}, 5 * kDt).size(), 1u);
+  const DepthFrame small = synth::render(empty, synth::camera(320, 240)).frame;
+  EXPECT_THROW(blind->update({}, 6 * kDt, &small), BadInput);
+}
+
 TEST(BoxTracker, TwoCrossingPeopleKeepTheirIds) {
   const Camera cam = synth::camera(640, 480);
   for (const double far_y : {3.0, 2.5}) {  // at different distances, and at the same distance
@@ -225,6 +254,9 @@ TEST(BoxTrackerParams, ValidateNamesTheField) {
   EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
   p = BoxTrackerParams{};
   p.gate_mahalanobis2 = 0.0;
+  EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
+  p = BoxTrackerParams{};
+  p.coast_depth_tolerance_m = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
   Camera bad = cam;
   bad.pinhole.fx = 0.0;

@@ -78,7 +78,7 @@ DetectStep DetectPipeline::process(const DepthFrame& frame) {
   step.detections = detector_->detect(frame, camera_);
   step.detect_ms = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
-  step.tracks = tracker_->update(step.detections, frame.timestamp_s);
+  step.tracks = tracker_->update(step.detections, frame.timestamp_s, &frame);
   step.track_ms = ms_since(t0);
   step.result.frame = frame.number;
   step.result.timestamp_s = frame.timestamp_s;

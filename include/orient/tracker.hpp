@@ -11,6 +11,7 @@
 
 #include "orient/box.hpp"
 #include "orient/camera.hpp"
+#include "orient/depth_frame.hpp"
 #include "orient/detector.hpp"
 #include "orient/position.hpp"
 
@@ -62,6 +63,10 @@ struct BoxTrackerParams {
   /// for longer than this, seconds (the 000 document's Fig. 14: the tracker holds the person
   /// when the detector misses).
   double max_missed_time_s = 1.0;
+  /// When update() is given the frame, a coasting track is dropped as soon as the depth at its
+  /// predicted box lies farther than its distance + this (the person has gone: the box shows
+  /// what was behind them) or holds no valid depth; nearer depth (an occluder) keeps it, metres.
+  double coast_depth_tolerance_m = 0.4;
 
   /// How the tracks' positions are computed from box and distance.
   PositionParams position;
@@ -104,10 +109,16 @@ class BoxTracker {
   /// unassigned detections, drop tracks missed for longer than max_missed_time_s, pick the
   /// target. Returns every current track (tentative ones with confirmed = false), oldest first.
   /// An equal timestamp updates without predicting; an earlier one (a new recording) resets the
-  /// tracker first. Throws BadInput for a non-finite timestamp or a detection with an empty or
-  /// non-finite box or a non-positive depth_m.
-  virtual std::vector<Track> update(const std::vector<Detection>& detections,
-                                    double timestamp_s) = 0;
+  /// tracker first. `frame` (may be null) is the depth frame the detections came from: with it,
+  /// coasting tracks whose place is now empty are dropped (coast_depth_tolerance_m). Throws
+  /// BadInput for a non-finite timestamp, a detection with an empty or non-finite box or a
+  /// non-positive depth_m, or an invalid frame or one not of the camera's size.
+  virtual std::vector<Track> update(const std::vector<Detection>& detections, double timestamp_s,
+                                    const DepthFrame* frame) = 0;
+  /// update() without the frame: tracks coast for max_missed_time_s whatever the depth shows.
+  std::vector<Track> update(const std::vector<Detection>& detections, double timestamp_s) {
+    return update(detections, timestamp_s, nullptr);
+  }
 
   /// The tracks after the latest update.
   virtual const std::vector<Track>& tracks() const = 0;

@@ -32,8 +32,14 @@ class BoxTrackerImpl final : public BoxTracker {
     for (int i = 0; i < kMeasured; ++i) H_(i, i) = 1.0;
   }
 
-  std::vector<Track> update(const std::vector<Detection>& detections, double timestamp_s) override {
+  std::vector<Track> update(const std::vector<Detection>& detections, double timestamp_s,
+                            const DepthFrame* frame) override {
     check(detections, timestamp_s);
+    if (frame) {
+      frame->validate();
+      if (frame->width() != camera_.pinhole.width || frame->height() != camera_.pinhole.height)
+        throw BadInput("BoxTracker::update", "the frame's size is not the camera's");
+    }
     if (last_t_ && timestamp_s < *last_t_) reset();
     if (last_t_ && timestamp_s > *last_t_) predict(timestamp_s - *last_t_);
     last_t_ = timestamp_s;
@@ -64,6 +70,7 @@ class BoxTrackerImpl final : public BoxTracker {
       } else {
         ++t.track.misses;
         if (!t.track.confirmed) continue;  // a tentative track that misses was a false alarm
+        if (frame && !still_there(t, *frame)) continue;
       }
       kept.push_back(std::move(t));
     }
@@ -181,6 +188,15 @@ class BoxTrackerImpl final : public BoxTracker {
            b.y < camera_.pinhole.height;
   }
 
+  // A coasting track is kept while the depth at its predicted box still shows something at its
+  // distance or nearer (an occluder hides the person); seeing farther through it, or nothing,
+  // means the person has gone and the prediction would report an empty place.
+  bool still_there(const Internal& t, const DepthFrame& frame) const {
+    const std::optional<double> surface =
+        torso_surface_depth_m(frame, camera_, box_of(t.kf.state()), p_.position);
+    return surface && *surface <= t.kf.state()(kDc) + p_.coast_depth_tolerance_m;
+  }
+
   Eigen::Vector3d position_of(const Eigen::VectorXd& x) const {
     return torso_centre_g(box_of(x), std::max(kMinDepthM, x(kDc)), camera_, p_.position);
   }
@@ -238,6 +254,7 @@ void BoxTrackerParams::validate() const {
   require(non_negative(iou_cost_weight), "iou_cost_weight", "must be non-negative");
   require(min_hits >= 1, "min_hits", "must be at least 1");
   require(non_negative(max_missed_time_s), "max_missed_time_s", "must be non-negative");
+  require(positive(coast_depth_tolerance_m), "coast_depth_tolerance_m", "must be positive");
   position.validate();
 }
 
