@@ -22,6 +22,10 @@ add_library(orient
   tracker/assignment.cpp
   tracker/box_tracker.cpp
   tracker/position.cpp
+  orientation/contours.cpp
+  orientation/profile_regressor.cpp
+  orientation/orientation_tracker.cpp
+  orientation/face_cue.cpp
   eval/detection_metrics.cpp
 )
 add_library(orient::orient ALIAS orient)

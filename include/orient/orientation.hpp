@@ -1,0 +1,70 @@
+#pragma once
+// The orientation regressor stage (000 sections 2.3-2.5): one person's upper-body box in a depth
+// frame -> the person's orientation alpha (docs/formats.md) with an uncertainty. Several
+// implementations sit behind OrientationRegressor: the 000 document's own method on the three
+// depth profiles (orient/profile_regressor.hpp) and the default (orient/hog_regressor.hpp).
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "orient/box.hpp"
+#include "orient/camera.hpp"
+#include "orient/depth_frame.hpp"
+
+namespace orient {
+
+/// One person's orientation as one frame shows it.
+struct OrientationEstimate {
+  /// alpha: the yaw of the chest's facing direction relative to the camera (docs/formats.md),
+  /// degrees in (-180, 180]; 0 = facing the camera, +90 = facing image right.
+  double orientation_deg = 0.0;
+  /// One standard deviation of orientation_deg, degrees (> 0).
+  double std_deg = 0.0;
+  /// The box touches the image border: the person is partly out of view, the estimate rests
+  /// on a partial crop and std_deg is widened accordingly.
+  bool truncated = false;
+};
+
+/// A stage that estimates a person's orientation from their box in a depth frame.
+class OrientationRegressor {
+ public:
+  virtual ~OrientationRegressor() = default;
+  OrientationRegressor(const OrientationRegressor&) = delete;
+  OrientationRegressor& operator=(const OrientationRegressor&) = delete;
+
+  /// The orientation of the person in `box` (pixels, the upper-body box of docs/formats.md).
+  /// Empty when the box holds too little of the person to say (no valid depth, a box almost
+  /// entirely outside the image). Throws BadInput when the frame is invalid
+  /// (DepthFrame::validate) or its size is not the camera's. Const and keeps nothing between
+  /// calls: one regressor may serve several threads.
+  virtual std::optional<OrientationEstimate> estimate(const DepthFrame& frame,
+                                                      const Camera& camera,
+                                                      const Box& box) const = 0;
+
+  /// A short name for reports, e.g. "profile-svc" or "hog-svr".
+  virtual std::string name() const = 0;
+
+ protected:
+  OrientationRegressor() = default;
+};
+
+/// One frame's labelled people, for training a regressor.
+struct OrientationTrainingFrame {
+  DepthFrame frame;
+  Camera camera;
+  std::vector<Box> boxes;                ///< ground-truth upper-body boxes
+  std::vector<double> orientations_deg;  ///< alpha of each box, same order and size
+};
+
+/// Returns frame `index` (0 .. frame_count - 1), called once per frame in increasing order, so
+/// frames can be loaded or rendered on demand instead of held in memory.
+using OrientationFrameLoader = std::function<OrientationTrainingFrame(std::size_t index)>;
+/// Called after each frame of feature collection (done, total) and once before the SVM runs
+/// (total, total).
+using OrientationTrainingProgress = std::function<void(std::size_t done, std::size_t total)>;
+
+}  // namespace orient
