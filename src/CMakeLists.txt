@@ -27,6 +27,7 @@ add_library(orient
   orientation/orientation_tracker.cpp
   orientation/face_cue.cpp
   eval/detection_metrics.cpp
+  eval/orientation_metrics.cpp
 )
 add_library(orient::orient ALIAS orient)
 set_target_properties(orient PROPERTIES EXPORT_NAME orient VERSION ${PROJECT_VERSION}

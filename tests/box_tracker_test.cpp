@@ -124,6 +124,19 @@ TEST(BoxTracker, WithTheFrameACoastingTrackEndsWhenItsPlaceIsEmpty) {
   EXPECT_THROW(blind->update({}, 6 * kDt, &small), BadInput);
 }
 
+TEST(BoxTracker, APersonWhoJumpsIsReportedOnceNotTwice) {
+  const Camera cam = synth::camera(640, 480);
+  const auto tracker = BoxTracker::create({}, cam);
+  int k = 0;
+  for (; k < 10; ++k) tracker->update({person_at(cam, 0.0, 2.0)}, k * kDt);
+  const int old_id = tracker->tracks().at(0).id;
+  // The person is now 0.6 m farther: the gate refuses the jump, a new track starts, and the
+  // old one, coasting at a place the new detection covers, goes.
+  const std::vector<Track> after = tracker->update({person_at(cam, 0.0, 2.6)}, k * kDt);
+  ASSERT_EQ(after.size(), 1u);
+  EXPECT_NE(after[0].id, old_id);
+}
+
 TEST(BoxTracker, TwoCrossingPeopleKeepTheirIds) {
   const Camera cam = synth::camera(640, 480);
   for (const double far_y : {3.0, 2.5}) {  // at different distances, and at the same distance

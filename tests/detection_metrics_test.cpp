@@ -2,6 +2,7 @@
 
 #include "orient/error.hpp"
 #include "orient/evaluation.hpp"
+#include "support/synthetic_depth.hpp"
 
 namespace orient {
 namespace {
@@ -122,6 +123,33 @@ TEST(DetectionEvaluator, IdSwitches) {
   // Person 2 gets a new track: one switch.
   ev.add_frame({truth(1, a), truth(2, b)}, {estimate(a, 1, 2), estimate(b, 1, 3)});
   EXPECT_EQ(ev.metrics().id_switches, 3u);
+}
+
+}  // namespace
+}  // namespace orient
+
+namespace orient {
+namespace {
+
+TEST(VisibleFraction, SeesAWholePersonAndNotAHiddenOne) {
+  const Camera cam = synth::camera(640, 480);
+  synth::Scene open, hidden;
+  for (synth::Scene* s : {&open, &hidden}) {
+    synth::add_floor(*s);
+    synth::add_wall(*s, 5.0);
+    synth::add_person(*s, 0.3, 2.5);
+  }
+  synth::add_box(hidden, 0.3, 1.5, 0.5, 0.2, 1.8);  // somebody-sized screen in front
+  const synth::Rendered seen = synth::render(open, cam);
+  const synth::Rendered behind = synth::render(hidden, cam);
+  ASSERT_FALSE(seen.persons.at(0).empty());
+  const Box box = seen.persons[0];
+  const Eigen::Vector3d centre(0.3, 2.5, 1.2);  // the torso axis at chest height
+  EXPECT_GT(visible_fraction(seen.frame, cam, box, centre), 0.8);
+  EXPECT_LT(visible_fraction(behind.frame, cam, box, centre), 0.1);
+  // A wrong position (2 m farther) finds nothing of the person either.
+  EXPECT_LT(visible_fraction(seen.frame, cam, box, centre + Eigen::Vector3d(0, 2, 0)), 0.1);
+  EXPECT_EQ(visible_fraction(seen.frame, cam, Box{-100, -100, 10, 10}, centre), 0.0);
 }
 
 }  // namespace

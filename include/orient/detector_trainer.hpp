@@ -21,6 +21,9 @@ struct TrainingFrame {
   DepthFrame frame;
   Camera camera;
   std::vector<Box> persons;  ///< ground-truth upper-body boxes; empty = nobody in the frame
+  /// People who are neither positives nor negatives (mostly hidden behind somebody, out of
+  /// range): no window overlapping them is taken as a negative.
+  std::vector<Box> ignored;
 };
 
 /// Returns frame `index` (0 .. frame_count - 1). Called once per frame for collecting and once

@@ -11,6 +11,9 @@
 #include <vector>
 
 #include "orient/box.hpp"
+#include "orient/camera.hpp"
+#include "orient/depth_frame.hpp"
+#include "orient/position.hpp"
 
 namespace orient {
 
@@ -31,6 +34,16 @@ struct EvalEstimate {
   int track_id = 0;    ///< for identity switches; 0 = no identity
   std::optional<Eigen::Vector3d> position_m;  ///< torso centre in G, metres
 };
+
+/// How much of a labelled person the frame shows: the share of the torso region of `box`
+/// (PositionParams' torso_*_rel fractions, clipped to the image) whose depth lies on the person,
+/// within [z - 0.45 m, z + 0.25 m] of the depth z of their torso centre `position_g` (in G)
+/// along the optical axis. Pixels of somebody or something in front, holes and background do
+/// not count. Labels carry no occlusion, so evaluations take "the upper body in view" from the
+/// frame itself: a person mostly hidden behind another is out of scope, not a miss. 0 when the
+/// region is empty.
+double visible_fraction(const DepthFrame& frame, const Camera& camera, const Box& box,
+                        const Eigen::Vector3d& position_g, const PositionParams& region = {});
 
 struct MatchParams {
   double min_iou = 0.5;               ///< boxes match at IoU >= this
@@ -91,6 +104,37 @@ class DetectionEvaluator {
   double position_error_sum_m_ = 0.0;
   std::vector<std::pair<double, bool>> hits_;
   std::map<int, int> last_track_of_truth_;
+};
+
+/// Orientation scores (docs/formats.md, "Metrics") over ground-truth person-frames in scope.
+struct OrientationMetrics {
+  std::size_t truths = 0;   ///< person-frames with a ground-truth orientation
+  std::size_t matched = 0;  ///< of them, matched to an estimate that has an orientation
+  double maae_deg = 0.0;    ///< mean angular error |wrap(estimate - truth)| over matched
+  double median_error_deg = 0.0;
+  /// Shares of `truths` within 20 and 45 degrees; a person not found counts as wrong.
+  double accuracy_20 = 0.0;
+  double accuracy_45 = 0.0;
+  /// Share of `matched` whose 30-degree class (orientation_class) equals the truth's.
+  double class_accuracy = 0.0;
+  /// Share of `matched` off by more than 135 degrees: front and back confused.
+  double flip_rate = 0.0;
+  /// confusion[truth class][estimate class] over matched, classes as orientation_class.
+  std::vector<std::vector<std::size_t>> confusion =
+      std::vector<std::vector<std::size_t>>(12, std::vector<std::size_t>(12, 0));
+};
+
+class OrientationEvaluator {
+ public:
+  /// One ground-truth person-frame and the orientation estimated for it (empty: not found, or
+  /// found without an orientation). Throws InvalidParams for a non-finite angle.
+  void add(double truth_deg, std::optional<double> estimate_deg);
+  OrientationMetrics metrics() const;
+
+ private:
+  OrientationMetrics m_;
+  std::vector<double> errors_;
+  std::size_t within_20_ = 0, within_45_ = 0, same_class_ = 0, flips_ = 0;
 };
 
 }  // namespace orient

@@ -44,7 +44,7 @@ class SampleSet {
     std::vector<Detection> hard;
     for (const Detection& d : detector.score_windows(f.frame, f.camera))
       if (d.score >= p_.detector.score_threshold &&
-          max_iou(d.box, f.persons) <= p_.negative_max_iou)
+          !near_a_person(d.box, f))
         hard.push_back(d);
     std::sort(hard.begin(), hard.end(),
               [](const Detection& a, const Detection& b) { return a.score > b.score; });
@@ -120,6 +120,12 @@ class SampleSet {
     }
   }
 
+  // A window on a positive or on an ignored person is no negative.
+  bool near_a_person(const Box& b, const TrainingFrame& f) const {
+    return max_iou(b, f.persons) > p_.negative_max_iou ||
+           max_iou(b, f.ignored) > p_.negative_max_iou;
+  }
+
   void add_negatives(const detail::DepthAccess& depth, const TrainingFrame& f) {
     const HogDepthDetectorParams& dp = p_.detector;
     std::vector<Box> candidates;
@@ -128,7 +134,7 @@ class SampleSet {
             ? detail::flatten(detail::depth_guided_windows(depth, f.camera, dp))
             : detail::multiscale_windows(depth.width(), depth.height(), f.camera, dp);
     for (const Box& b : proposed)
-      if (max_iou(b, f.persons) <= p_.negative_max_iou) candidates.push_back(b);
+      if (!near_a_person(b, f)) candidates.push_back(b);
     std::shuffle(candidates.begin(), candidates.end(), rng_);
     int taken = 0;
     for (const Box& b : candidates) {
@@ -152,7 +158,7 @@ class SampleSet {
       if (!(z >= dp.min_range_m && z <= dp.max_range_m)) continue;
       const double h = f.camera.pinhole.fy * body(rng_) / z, w = aspect() * h;
       const Box b{u - fx(rng_) * w, v - fy(rng_) * h, w, h};
-      if (max_iou(b, f.persons) > p_.negative_max_iou) continue;
+      if (near_a_person(b, f)) continue;
       taken += add(depth, b, -1, false);
     }
   }

@@ -8,6 +8,25 @@
 
 namespace orient {
 
+double visible_fraction(const DepthFrame& frame, const Camera& camera, const Box& box,
+                        const Eigen::Vector3d& position_g, const PositionParams& region) {
+  constexpr double kFrontM = 0.45, kBackM = 0.25;  // chest, arms and a hand in front; the back
+  const double z = camera.ground.to_camera(position_g).z();
+  const cv::Rect r = Box{box.x + region.torso_left_rel * box.w,
+                         box.y + region.torso_top_rel * box.h,
+                         (region.torso_right_rel - region.torso_left_rel) * box.w,
+                         (region.torso_bottom_rel - region.torso_top_rel) * box.h}
+                         .to_rect(frame.width(), frame.height());
+  std::size_t on = 0, all = 0;
+  for (int y = r.y; y < r.y + r.height; ++y)
+    for (int x = r.x; x < r.x + r.width; ++x) {
+      const double d = frame.metres_at(x, y);
+      ++all;
+      on += d > 0.0 && d >= z - kFrontM && d <= z + kBackM;
+    }
+  return all ? static_cast<double>(on) / static_cast<double>(all) : 0.0;
+}
+
 void MatchParams::validate() const {
   if (!(min_iou > 0.0 && min_iou <= 1.0))
     throw InvalidParams("MatchParams::min_iou must be in (0, 1], got " + std::to_string(min_iou));

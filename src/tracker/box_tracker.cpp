@@ -74,6 +74,19 @@ class BoxTrackerImpl final : public BoxTracker {
       }
       kept.push_back(std::move(t));
     }
+    // A coasting track whose place an unassigned detection now covers is that person after a
+    // jump the gate refused (or a better box of them): the new track replaces it rather than
+    // reporting the person twice.
+    kept.erase(std::remove_if(kept.begin(), kept.end(),
+                              [&](const Internal& t) {
+                                if (t.track.misses == 0) return false;
+                                for (std::size_t j = 0; j < detections.size(); ++j)
+                                  if (!used[j] && iou(box_of(t.kf.state()), detections[j].box) >
+                                                      p_.supersede_iou)
+                                    return true;
+                                return false;
+                              }),
+               kept.end());
     for (std::size_t j = 0; j < detections.size(); ++j)
       if (!used[j]) kept.push_back(start(detections[j], timestamp_s));
     tracks_ = std::move(kept);
@@ -255,6 +268,7 @@ void BoxTrackerParams::validate() const {
   require(min_hits >= 1, "min_hits", "must be at least 1");
   require(non_negative(max_missed_time_s), "max_missed_time_s", "must be non-negative");
   require(positive(coast_depth_tolerance_m), "coast_depth_tolerance_m", "must be positive");
+  require(non_negative(supersede_iou) && supersede_iou < 1.0, "supersede_iou", "must be in [0, 1)");
   position.validate();
 }
 

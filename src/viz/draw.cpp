@@ -85,4 +85,89 @@ cv::Mat contact_sheet(const std::vector<cv::Mat>& tiles, int columns, int tile_w
   return sheet;
 }
 
+namespace {
+
+void label(cv::Mat& img, const std::string& text, cv::Point org, double scale = 0.45,
+           const cv::Scalar& colour = cv::Scalar::all(230)) {
+  cv::putText(img, text, org, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
+}
+
+}  // namespace
+
+cv::Mat draw_confusion_matrix(const std::vector<std::vector<std::size_t>>& counts,
+                              const std::vector<std::string>& labels, const std::string& title) {
+  const int n = static_cast<int>(counts.size());
+  for (const auto& row : counts)
+    if (static_cast<int>(row.size()) != n)
+      throw InvalidParams("draw_confusion_matrix: the matrix must be square");
+  if (static_cast<int>(labels.size()) != n)
+    throw InvalidParams("draw_confusion_matrix: one label per row is needed");
+  constexpr int kCell = 40, kMargin = 60;
+  cv::Mat img(kMargin + n * kCell + 30, kMargin + n * kCell + 10, CV_8UC3, cv::Scalar::all(24));
+  label(img, title, {8, 20}, 0.5);
+  label(img, "estimate ->", {kMargin, 40}, 0.4);
+  label(img, "truth", {4, 52}, 0.4);
+  for (int r = 0; r < n; ++r) {
+    std::size_t row_total = 0;
+    for (std::size_t c : counts[static_cast<std::size_t>(r)]) row_total += c;
+    label(img, labels[static_cast<std::size_t>(r)], {4, kMargin + r * kCell + 25}, 0.38);
+    label(img, labels[static_cast<std::size_t>(r)], {kMargin + r * kCell + 4, kMargin + n * kCell + 18},
+          0.38);
+    for (int c = 0; c < n; ++c) {
+      const std::size_t v = counts[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
+      const double share = row_total ? static_cast<double>(v) / static_cast<double>(row_total) : 0.0;
+      const cv::Rect cell(kMargin + c * kCell, kMargin + r * kCell, kCell - 1, kCell - 1);
+      // Green on the diagonal, red off it, brighter for a larger share of the row.
+      const cv::Scalar colour = r == c ? cv::Scalar(40, 40 + 200 * share, 40)
+                                       : cv::Scalar(40, 40, 40 + 215 * share);
+      cv::rectangle(img, cell, colour, cv::FILLED);
+      if (v) label(img, std::to_string(v), {cell.x + 4, cell.y + 25}, 0.4);
+    }
+  }
+  return img;
+}
+
+cv::Mat plot_angles(const std::vector<AngleSeries>& series, const std::string& title,
+                    const std::string& x_label, int width, int height) {
+  if (width < 200 || height < 100) throw InvalidParams("plot_angles: at least 200 x 100 pixels");
+  cv::Mat img(height, width, CV_8UC3, cv::Scalar::all(24));
+  const int left = 50, right = width - 10, top = 30, bottom = height - 30;
+  double x0 = 0.0, x1 = 1.0;
+  bool any = false;
+  for (const AngleSeries& s : series)
+    for (const auto& p : s.points) {
+      x0 = any ? std::min(x0, p.first) : p.first;
+      x1 = any ? std::max(x1, p.first) : p.first;
+      any = true;
+    }
+  if (x1 <= x0) x1 = x0 + 1.0;
+  const auto at = [&](double x, double a) {
+    return cv::Point(left + static_cast<int>((x - x0) / (x1 - x0) * (right - left)),
+                     top + static_cast<int>((180.0 - wrap_deg(a)) / 360.0 * (bottom - top)));
+  };
+  for (int a = -180; a <= 180; a += 90) {
+    const int y = at(x0, a == -180 ? -179.999 : a).y;
+    cv::line(img, {left, y}, {right, y}, cv::Scalar::all(a == 0 ? 90 : 55), 1);
+    label(img, std::to_string(a), {4, y + 4}, 0.38);
+  }
+  label(img, title, {left, 20}, 0.5);
+  label(img, x_label, {right - 120, height - 8}, 0.4);
+  int legend_x = left + 300;
+  for (const AngleSeries& s : series) {
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      const cv::Point p = at(s.points[i].first, s.points[i].second);
+      if (s.dots) {
+        cv::circle(img, p, 2, s.colour, cv::FILLED, cv::LINE_AA);
+      } else if (i > 0 && std::abs(diff_deg(s.points[i].second, s.points[i - 1].second)) ==
+                              std::abs(s.points[i].second - s.points[i - 1].second)) {
+        cv::line(img, at(s.points[i - 1].first, s.points[i - 1].second), p, s.colour, 2, cv::LINE_AA);
+      }
+    }
+    cv::rectangle(img, {legend_x, 12, 12, 8}, s.colour, cv::FILLED);
+    label(img, s.name, {legend_x + 16, 20}, 0.4);
+    legend_x += 40 + 8 * static_cast<int>(s.name.size());
+  }
+  return img;
+}
+
 }  // namespace orient

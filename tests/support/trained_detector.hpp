@@ -17,7 +17,7 @@ inline std::vector<TrainingFrame> training_frames(int with_person, int empty, un
   std::vector<TrainingFrame> frames;
   for (int k = 0; k < with_person + empty; ++k) {
     const Rendered r = render(random_scene(rng, k < with_person ? 1 : 0), cam);
-    frames.push_back({r.frame, cam, visible(r.persons)});
+    frames.push_back({r.frame, cam, visible(r.persons), {}});
   }
   return frames;
 }
