@@ -11,6 +11,7 @@
 #include "orient/depth_source.hpp"
 #include "orient/detector_trainer.hpp"
 #include "orient/error.hpp"
+#include "orient/evaluation.hpp"
 #include "orient/labels.hpp"
 
 namespace orient::cli {
@@ -45,12 +46,24 @@ struct LabelledSource {
   std::map<std::int64_t, FrameLabel> labels;
 };
 
-/// A training frame: which source, which index in it, and its ground-truth boxes.
+/// A training frame: which source, which index in it, and its labelled people.
 struct FrameRef {
   std::size_t source = 0;
   std::size_t index = 0;
-  std::vector<Box> persons;
+  std::vector<PersonLabel> persons;
 };
+
+/// Positives are the people the detector is meant to find whole: a person mostly hidden behind
+/// somebody teaches it what an occluder looks like, and one cut by the left or right border looks
+/// like the half-person windows it must reject. Both are ignored (neither positive nor negative).
+constexpr double kMinVisibleFraction = 0.5;
+
+bool positive_example(const PersonLabel& p, const DepthFrame& frame, const Camera& camera) {
+  const Box& b = *p.bbox;
+  if (b.x <= 0.5 || b.right() >= camera.pinhole.width - 0.5) return false;
+  return !p.position_m ||
+         visible_fraction(frame, camera, b, *p.position_m) >= kMinVisibleFraction;
+}
 
 }  // namespace
 
@@ -100,14 +113,9 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
           ++unlabelled;
           continue;
         }
-        FrameRef r{sources.size(), i, {}};
+        FrameRef r{sources.size(), i, it->second.persons};
         bool all_boxed = true;
-        for (const PersonLabel& p : it->second.persons) {
-          if (!p.bbox)
-            all_boxed = false;
-          else
-            r.persons.push_back(*p.bbox);
-        }
+        for (const PersonLabel& p : r.persons) all_boxed &= p.bbox.has_value();
         if (!all_boxed) {
           ++unboxed;
           continue;
@@ -123,6 +131,8 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
     std::cerr << "\n";
     if (refs.empty()) throw BadInput(o->data.front(), "no labelled frames to train on");
 
+    std::size_t ignored = 0;  // counted on each frame's first load (mining loads it again)
+    std::vector<bool> loaded(refs.size(), false);
     const TrainingFrameLoader load = [&](std::size_t k) {
       const FrameRef& r = refs[k];
       DepthSource& src = *sources[r.source].source;
@@ -130,7 +140,12 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
       TrainingFrame t;
       if (!src.read(t.frame)) throw BadInput(src.info().path, "frame vanished while training");
       t.camera = src.camera();
-      t.persons = r.persons;
+      for (const PersonLabel& p : r.persons) {
+        const bool positive = positive_example(p, t.frame, t.camera);
+        (positive ? t.persons : t.ignored).push_back(*p.bbox);
+        ignored += !positive && !loaded[k];
+      }
+      loaded[k] = true;
       return t;
     };
     std::optional<Progress> bar;
@@ -169,6 +184,8 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
       std::cout << (k ? ", " : "") << "round " << k + 1 << ": " << s.hard_negatives_per_round[k];
     std::cout << "\n"
               << "skipped boxes:     " << s.skipped_boxes << " (no valid depth)\n"
+              << "ignored people:    " << ignored
+              << " (cut by a side border or under half the torso in view)\n"
               << "support vectors:   " << s.support_vectors << "\n"
               << "training accuracy: " << 100.0 * s.training_accuracy << " %\n"
               << "model:             " << o->out << "\n";
