@@ -130,11 +130,15 @@ TEST(BoxTracker, APersonWhoJumpsIsReportedOnceNotTwice) {
   int k = 0;
   for (; k < 10; ++k) tracker->update({person_at(cam, 0.0, 2.0)}, k * kDt);
   const int old_id = tracker->tracks().at(0).id;
-  // The person is now 0.6 m farther: the gate refuses the jump, a new track starts, and the
-  // old one, coasting at a place the new detection covers, goes.
-  const std::vector<Track> after = tracker->update({person_at(cam, 0.0, 2.6)}, k * kDt);
+  // The person is now 0.6 m farther: the gate refuses the jump, and the track, coasting at a
+  // place the detection covers, restarts there with its id instead of a second track starting.
+  const Detection jumped = person_at(cam, 0.0, 2.6);
+  const std::vector<Track> after = tracker->update({jumped}, k * kDt);
   ASSERT_EQ(after.size(), 1u);
-  EXPECT_NE(after[0].id, old_id);
+  EXPECT_EQ(after[0].id, old_id);
+  EXPECT_TRUE(after[0].confirmed);
+  EXPECT_NEAR(after[0].depth_m, 2.6, 1e-9);
+  EXPECT_EQ(after[0].misses, 0);
 }
 
 TEST(BoxTracker, TwoCrossingPeopleKeepTheirIds) {

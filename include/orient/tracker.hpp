@@ -67,8 +67,9 @@ struct BoxTrackerParams {
   /// predicted box lies farther than its distance + this (the person has gone: the box shows
   /// what was behind them) or holds no valid depth; nearer depth (an occluder) keeps it, metres.
   double coast_depth_tolerance_m = 0.4;
-  /// A coasting track is dropped when a detection no track took overlaps its box by IoU above
-  /// this: the same person after a jump the gate refused, who would otherwise be reported twice.
+  /// A coasting track restarts at a detection no track took that overlaps its box by IoU above
+  /// this (keeping its id): the same person after a jump the gate refused, who would otherwise be
+  /// reported twice.
   double supersede_iou = 0.3;
 
   /// How the tracks' positions are computed from box and distance.

@@ -75,18 +75,25 @@ class BoxTrackerImpl final : public BoxTracker {
       kept.push_back(std::move(t));
     }
     // A coasting track whose place an unassigned detection now covers is that person after a
-    // jump the gate refused (or a better box of them): the new track replaces it rather than
-    // reporting the person twice.
-    kept.erase(std::remove_if(kept.begin(), kept.end(),
-                              [&](const Internal& t) {
-                                if (t.track.misses == 0) return false;
-                                for (std::size_t j = 0; j < detections.size(); ++j)
-                                  if (!used[j] && iou(box_of(t.kf.state()), detections[j].box) >
-                                                      p_.supersede_iou)
-                                    return true;
-                                return false;
-                              }),
-               kept.end());
+    // jump the gate refused: the track restarts at the detection, keeping its id, rather than
+    // coasting beside a new track of the same person.
+    for (Internal& t : kept) {
+      if (t.track.misses == 0) continue;
+      int best = -1;
+      double best_iou = p_.supersede_iou;
+      for (std::size_t j = 0; j < detections.size(); ++j) {
+        const double o = iou(box_of(t.kf.state()), detections[j].box);
+        if (!used[j] && o > best_iou) best = static_cast<int>(j), best_iou = o;
+      }
+      if (best < 0) continue;
+      used[static_cast<std::size_t>(best)] = true;
+      Internal restarted = start(detections[static_cast<std::size_t>(best)], timestamp_s);
+      restarted.track = t.track;
+      ++restarted.track.hits;
+      restarted.track.misses = 0;
+      restarted.track.last_detection_s = timestamp_s;
+      t = std::move(restarted);
+    }
     for (std::size_t j = 0; j < detections.size(); ++j)
       if (!used[j]) kept.push_back(start(detections[j], timestamp_s));
     tracks_ = std::move(kept);
