@@ -122,6 +122,22 @@ TEST(OrientationTracker, WalkingForwardsFusesThetaAndLowersTheStd) {
   EXPECT_EQ(*w.measured_orientation_deg, 70.0);
 }
 
+TEST(OrientationTracker, AtACornerTheChestLeadsTheLaggingWalkingDirection) {
+  // Walking along theta = -90; at the corner the chest turns to 0 within half a second while the
+  // (filtered) path still points the old way. The state follows the chest, not the path.
+  const auto tracker = OrientationTracker::create();
+  int k = 0;
+  for (; k < 30; ++k)
+    tracker->update(k * kDt, measured(-90.0, 5.0), kSpot, velocity_along(-90.0, 1.0));
+  OrientationState s;
+  for (int j = 1; j <= 15; ++j, ++k)
+    s = tracker->update(k * kDt, measured(-90.0 + 6.0 * j, 5.0), kSpot, velocity_along(-90.0, 1.0));
+  EXPECT_NE(s.motion, MotionState::walking) << "chest and path disagree by 90 degrees";
+  EXPECT_FALSE(s.walking_direction_fused);
+  ASSERT_TRUE(s.orientation_deg);
+  EXPECT_NEAR(*s.orientation_deg, 0.0, 15.0);
+}
+
 TEST(OrientationTracker, ThetaFromConsecutivePositionsWithoutAVelocity) {
   // Eqs. 5-6: walking toward the camera (theta = 0) at 1.2 m/s, positions only.
   const auto tracker = OrientationTracker::create();
@@ -429,7 +445,9 @@ TEST_F(SimulatedWalks, TheWalkingDirectionHelpsOnThe000Square) {
     raw += with.raw_maae / 5.0;
     fused += with.fused_maae / 5.0;
     alone += without.fused_maae / 5.0;
-    EXPECT_GT(with.in(MotionState::walking), 0.95 * with.moving);
+    // The motion state follows the measured chest: the simulated regressor's 3 % flips (and its
+    // noise at the corners) read as not walking forwards for those frames.
+    EXPECT_GT(with.in(MotionState::walking), 0.92 * with.moving);
   }
   std::printf("000 square, 1 m/s, 5 seeds: MAAE raw %.1f, tracked %.1f, tracked + theta %.1f\n",
               raw, alone, fused);

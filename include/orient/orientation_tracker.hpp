@@ -43,6 +43,9 @@ struct OrientationTrackerParams {
   /// A measurement whose innovation exceeds this many of its standard deviations
   /// (sqrt(H P H^T + R)) is an outlier, e.g. a front/back flip, and is not fused.
   double gate_sigma = 3.0;
+  /// ... but a measurement within this of the prediction is never an outlier, degrees: a person
+  /// turning at a corner turns faster than the rate model expects, and a flip is ~180 off.
+  double accept_within_deg = 60.0;
   /// Recovery from a wrong state (a flip taken for real, a turn faster than the gate): after
   /// recovery_measurements consecutive rejected measurements that agree with each other (each
   /// within recovery_spread_deg of the latest), the filter restarts at the latest one; after

@@ -45,6 +45,8 @@ void OrientationTrackerParams::validate() const {
   require(positive(min_measurement_std_deg), "min_measurement_std_deg", min_measurement_std_deg,
           "must be > 0");
   require(positive(gate_sigma), "gate_sigma", gate_sigma, "must be > 0");
+  require(std::isfinite(accept_within_deg) && accept_within_deg >= 0.0 && accept_within_deg < 180.0,
+          "accept_within_deg", accept_within_deg, "must be in [0, 180)");
   require(recovery_measurements >= 1, "recovery_measurements", recovery_measurements,
           "must be >= 1");
   require(recovery_walking_measurements >= 1, "recovery_walking_measurements",
@@ -125,7 +127,8 @@ class OrientationTrackerImpl final : public OrientationTracker {
                                std::max(measured->std_deg, p_.min_measurement_std_deg));
     }
 
-    if (kf_ && meas && kf_->mahalanobis2(*meas) > p_.gate_sigma * p_.gate_sigma) {
+    if (kf_ && meas && kf_->mahalanobis2(*meas) > p_.gate_sigma * p_.gate_sigma &&
+        abs_diff_deg(*out.measured_orientation_deg, kf_->state()(0)) > p_.accept_within_deg) {
       out.restarted = reject(*out.measured_orientation_deg, out.walking_direction_deg);
       out.measurement_rejected = !out.restarted;
       if (out.restarted) start(*meas);
@@ -143,7 +146,11 @@ class OrientationTrackerImpl final : public OrientationTracker {
     }
 
     if (kf_) {
-      out.motion = moving ? classify(abs_diff_deg(*out.walking_direction_deg, kf_->state()(0)))
+      // The body's own measurement, when fused, says best where the chest points: at a corner
+      // the chest turns before the path does, and the lagging walking direction must not hold
+      // the state back.
+      const double facing = meas ? *out.measured_orientation_deg : kf_->state()(0);
+      out.motion = moving ? classify(abs_diff_deg(*out.walking_direction_deg, facing))
                           : MotionState::still;
       std::vector<Measurement> ms;
       if (meas) ms.push_back(std::move(*meas));
