@@ -20,7 +20,7 @@ list(PREPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(OrientWarnings)
 include(GNUInstallDirs)
 
-set(ORIENT_OPENCV_COMPONENTS core imgproc imgcodecs objdetect video)
+set(ORIENT_OPENCV_COMPONENTS core imgproc imgcodecs objdetect video videoio)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS ${ORIENT_OPENCV_COMPONENTS})
 find_package(libsvm REQUIRED)

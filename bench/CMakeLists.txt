@@ -8,3 +8,4 @@ add_executable(orient_bench
 )
 target_link_libraries(orient_bench PRIVATE orient::sim benchmark::benchmark_main)
 orient_target_defaults(orient_bench)
+target_compile_definitions(orient_bench PRIVATE ORIENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

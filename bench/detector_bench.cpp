@@ -7,12 +7,17 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <map>
+#include <string>
+#include <vector>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/objdetect.hpp>
 
 #include "../tests/support/trained_detector.hpp"
 #include "orient/detector.hpp"
+#include "orient/pipeline.hpp"
+#include "orient/sim/scenario.hpp"
 #include "orient/tracker.hpp"
 
 namespace {
@@ -97,6 +102,48 @@ void BM_DetectAndTrack(benchmark::State& state) {
     benchmark::DoNotOptimize(tracker->update(detector->detect(f.scene.frame, f.camera), t).data());
   }
 }
+
+// The shipped models on frames 60-89 of a scenario (Kinect v1 noise, rooms with clutter; the
+// walker is in view by then), cycled: what a robot's frames cost, not a clean synthetic one.
+struct ScenarioFrames {
+  Camera camera;
+  std::vector<DepthFrame> frames;
+  static const ScenarioFrames& get(const std::string& name) {
+    cv::setNumThreads(1);
+    static std::map<std::string, ScenarioFrames> cache;
+    auto it = cache.find(name);
+    if (it != cache.end()) return it->second;
+    sim::ScenarioParams p;
+    p.name = name;
+    p.seed = 5;
+    p.frames = 90;
+    const auto scenario = sim::Scenario::create(p);
+    ScenarioFrames f{scenario->camera(), {}};
+    for (int i = 60; i < p.frames; ++i) f.frames.push_back(scenario->render(i).frame);
+    return cache.emplace(name, std::move(f)).first->second;
+  }
+};
+
+const std::string kModels = std::string(ORIENT_SOURCE_DIR) + "/models/";
+
+void detect_and_track_scenario(benchmark::State& state, const std::string& name) {
+  const ScenarioFrames& s = ScenarioFrames::get(name);
+  const auto pipeline =
+      Pipeline::create({}, s.camera, DetectorModel::load(kModels + "detector.model"), nullptr);
+  std::size_t i = 0, persons = 0;
+  for (auto _ : state) {
+    const DepthFrame& f = s.frames[i++ % s.frames.size()];
+    persons += pipeline->process(f).result.persons.size();
+  }
+  state.counters["persons/frame"] =
+      static_cast<double>(persons) / static_cast<double>(state.iterations());
+}
+BENCHMARK_CAPTURE(detect_and_track_scenario, walk_square, std::string("walk-square"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(detect_and_track_scenario, multi_person, std::string("multi-person"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(detect_and_track_scenario, negatives, std::string("negatives"))
+    ->Unit(benchmark::kMillisecond);
 
 // The peer: OpenCV's HOG people detector (64x128 window, 1.05 pyramid) on the same frame's
 // depth as 8-bit grey (0-6 m over 0-255).

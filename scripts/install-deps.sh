@@ -5,7 +5,7 @@ packages=(
   g++ cmake make pkg-config
   libeigen3-dev libfmt-dev libsvm-dev liblinear-dev libcli11-dev nlohmann-json3-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
-  libopencv-objdetect-dev libopencv-video-dev opencv-data
+  libopencv-objdetect-dev libopencv-video-dev libopencv-videoio-dev opencv-data
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 missing=()

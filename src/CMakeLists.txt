@@ -24,8 +24,10 @@ add_library(orient
   tracker/position.cpp
   orientation/contours.cpp
   orientation/profile_regressor.cpp
+  orientation/hog_regressor.cpp
   orientation/orientation_tracker.cpp
   orientation/face_cue.cpp
+  pipeline/pipeline.cpp
   eval/detection_metrics.cpp
   eval/orientation_metrics.cpp
 )

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cli_run.hpp"
 #include "support/temp_dir.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,47 +18,14 @@
 
 #include "orient/results.hpp"
 
-#ifndef ORIENT_CLI
-#error "ORIENT_CLI (the path of the orient-cli binary) must be defined by the build"
-#endif
-
 namespace orient {
 namespace {
 namespace fs = std::filesystem;
 
+using orient::test_support::CliRun;
+using orient::test_support::read_file;
+using orient::test_support::run_cli;
 using orient::test_support::TempDir;
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-CliRun run_cli(const fs::path& tmp, const std::vector<std::string>& args) {
-  std::string cmd = quote(ORIENT_CLI);
-  for (const std::string& a : args) cmd += " " + quote(a);
-  const fs::path out = tmp / "stdout.txt", err = tmp / "stderr.txt";
-  cmd += " >" + quote(out.string()) + " 2>" + quote(err.string()) + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_file(out);
-  r.err = read_file(err);
-  return r;
-}
 
 const std::string kShippedModel = std::string(ORIENT_SOURCE_DIR) + "/models/detector.model";
 

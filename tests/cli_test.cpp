@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cli_run.hpp"
 #include "support/temp_dir.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
@@ -21,57 +22,17 @@
 #include "orient/error.hpp"
 #include "orient/labels.hpp"
 
-#ifndef ORIENT_CLI
-#error "ORIENT_CLI (the path of the orient-cli binary) must be defined by the build"
-#endif
-
 namespace orient {
 namespace {
 namespace fs = std::filesystem;
 
+using orient::test_support::CliRun;
+using orient::test_support::read_file;
+using orient::test_support::run_cli;
 using orient::test_support::TempDir;
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 void write_file(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
-}
-
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-  std::vector<std::string> err_lines() const {
-    std::vector<std::string> lines;
-    std::istringstream in(err);
-    for (std::string l; std::getline(in, l);) lines.push_back(l);
-    return lines;
-  }
-};
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-/// Runs orient-cli with `args`, stdout and stderr captured (stderr is not a terminal).
-CliRun run_cli(const fs::path& tmp, const std::vector<std::string>& args) {
-  std::string cmd = quote(ORIENT_CLI);
-  for (const std::string& a : args) cmd += " " + quote(a);
-  const fs::path out = tmp / "stdout.txt", err = tmp / "stderr.txt";
-  cmd += " >" + quote(out.string()) + " 2>" + quote(err.string()) + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_file(out);
-  r.err = read_file(err);
-  return r;
 }
 
 constexpr int kW = 64, kH = 48;

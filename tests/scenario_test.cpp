@@ -74,6 +74,37 @@ TEST(Scenario, StaticProtocolHasTheNominalAnglesAndDistances) {
   }
 }
 
+TEST(Scenario, ContinuousSpreadsAnglesAndSpotsWithThePersonInView) {
+  const auto sc = Scenario::create(params("continuous"));
+  EXPECT_EQ(sc->size(), 288);
+  std::vector<double> angles;
+  double max_abs_x = 0.0;
+  for (int i = 0; i < sc->size(); i += 4) {
+    const SimFrame f = sc->render(i);
+    ASSERT_EQ(f.label.persons.size(), 1u);
+    const PersonLabel& l = f.label.persons[0];
+    EXPECT_GE(l.position_m->y(), 1.4);
+    EXPECT_LE(l.position_m->y(), 3.6);
+    EXPECT_LE(std::abs(l.position_m->x()), 1.3);
+    max_abs_x = std::max(max_abs_x, std::abs(l.position_m->x()));
+    EXPECT_FALSE(touches_border(*l.bbox, 640, 480, 0.5)) << "frame " << i;
+    angles.push_back(*l.orientation_deg);
+  }
+  EXPECT_GT(max_abs_x, 0.6) << "people stand off the optical axis too";
+  // Continuous angles: all 12 classes occur and few sit near a nominal angle.
+  std::vector<int> classes(kNumOrientationClasses, 0);
+  int nominal = 0;
+  for (double a : angles) {
+    ++classes[orientation_class(a)];
+    nominal += abs_diff_deg(a, class_angle_deg(orientation_class(a))) < 1.0;
+  }
+  for (int c : classes) EXPECT_GT(c, 0);
+  EXPECT_LT(nominal, static_cast<int>(angles.size()) / 5);
+  // Frames of one spot share the angle up to sway; the next spot has a new one.
+  const double a0 = *sc->render(0).label.persons[0].orientation_deg;
+  EXPECT_LT(abs_diff_deg(*sc->render(3).label.persons[0].orientation_deg, a0), 5.0);
+}
+
 TEST(Scenario, DepthAtTheChestIsTheDistanceWithinTheNoise) {
   for (SensorKind kind : {SensorKind::ideal, SensorKind::kinect1, SensorKind::tof}) {
     const auto sc = Scenario::create(params("static", kind));

@@ -13,12 +13,15 @@ add_executable(orient-cli
   preview.cpp
   synth.cpp
   train_detector.cpp
+  train_orientation.cpp
   detect.cpp
   eval_detect.cpp
+  eval_common.cpp
+  eval.cpp
 )
 target_link_libraries(orient-cli PRIVATE orient_cli_common orient::sim fmt::fmt nlohmann_json::nlohmann_json)
 orient_target_defaults(orient-cli)
-# The shipped detector model: found in the install tree or, uninstalled, in the source tree.
+# The shipped models: found in the install tree or, uninstalled, in the source tree.
 target_compile_definitions(orient-cli PRIVATE
   ORIENT_SOURCE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models"
   ORIENT_INSTALL_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/orient/models")

@@ -1,5 +1,7 @@
 #include "cli_common.hpp"
 
+#include <algorithm>
+#include <filesystem>
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -144,5 +146,27 @@ void Progress::finish() {
   }
   finished_ = true;
 }
+
+std::vector<std::string> expand_dataset_folders(const std::vector<std::string>& paths) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> out;
+  for (const std::string& p : paths) {
+    const fs::path dir(p);
+    if (!fs::is_directory(dir)) throw BadInput(p, "no such folder");
+    if (fs::exists(dir / "camera.yaml") || fs::exists(dir / "depth.txt")) {
+      out.push_back(p);
+      continue;
+    }
+    std::vector<std::string> subs;
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.is_directory() && fs::exists(e.path() / "camera.yaml"))
+        subs.push_back(e.path().string());
+    if (subs.empty()) throw BadInput(p, "neither a dataset folder nor a folder of dataset folders");
+    std::sort(subs.begin(), subs.end());
+    out.insert(out.end(), subs.begin(), subs.end());
+  }
+  return out;
+}
+
 
 }  // namespace orient::cli

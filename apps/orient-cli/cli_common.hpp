@@ -7,6 +7,7 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace CLI {
 class App;
@@ -86,5 +87,10 @@ class Progress {
   bool finished_ = false;
   std::size_t last_width_ = 0;
 };
+
+/// The dataset folders of `paths`: each folder itself when it holds camera.yaml (or is a TUM
+/// sequence), else its immediate subfolders that do (a `synth --scenario train` output), sorted.
+/// Throws BadInput for a missing folder or one that is neither.
+std::vector<std::string> expand_dataset_folders(const std::vector<std::string>& paths);
 
 }  // namespace orient::cli

@@ -25,11 +25,21 @@ void register_demo(CLI::App& app, const GlobalOptions& g);
 /// labelled dataset folders (a folder of shard-NNN dataset folders is expanded).
 void register_train_detector(CLI::App& app, const GlobalOptions& g);
 
+/// `orient-cli train-orientation DATA... --out MODEL [--method hog] [--max-samples N]`: trains
+/// an orientation regressor on the labelled people 1.0-4.5 m away in dataset folders.
+void register_train_orientation(CLI::App& app, const GlobalOptions& g);
+
 /// `orient-cli detect DIR [--out FILE]`: detector, box tracker and positions over a folder,
 /// written as run output JSON Lines (docs/formats.md).
 void register_detect(CLI::App& app, const GlobalOptions& g);
 
 /// `orient-cli eval-detect DIR [--json] [--peer-opencv]`: the same scored against labels.jsonl.
 void register_eval_detect(CLI::App& app, const GlobalOptions& g);
+
+/// `orient-cli run DIR [--out FILE] [--overlay DIR] [--video FILE]`: the whole pipeline (detect.cpp).
+void register_run(CLI::App& app, const GlobalOptions& g);
+
+/// `orient-cli eval DIR [--json] [--plots DIR]`: the whole pipeline scored against labels.jsonl.
+void register_eval(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace orient::cli

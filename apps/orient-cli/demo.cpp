@@ -1,19 +1,20 @@
 // orient-cli demo: the main job on an embedded default. It renders a walking scene with the
-// simulator, reads the dataset back through the DepthSource, summarises it and writes a contact
-// sheet. (The pipeline stages join this command as they land: detection, orientation, fusion.)
+// simulator (Kinect v1 depth and colour), runs the whole pipeline over it as `run` would,
+// scores it against the scene's ground truth as `eval` does, and writes overlays, a contact
+// sheet and the plots.
+
+#include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <filesystem>
-#include <fmt/format.h>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
-#include "orient/depth_source.hpp"
+#include "detect_run.hpp"
+#include "eval_common.hpp"
 #include "orient/draw.hpp"
 #include "orient/error.hpp"
-#include "orient/labels.hpp"
 #include "orient/sim/scenario.hpp"
 
 namespace orient::cli {
@@ -21,13 +22,18 @@ namespace orient::cli {
 void register_demo(CLI::App& app, const GlobalOptions& g) {
   struct Options {
     std::string out = "demo-out";
-    int frames = 150;
+    int frames = 300;
     std::uint64_t seed = 1;
+    PipelineOptions pipeline;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("demo", "Render a walking scene, read it back and summarise it");
-  cmd->add_option("--out", o->out, "Folder for the dataset and pictures (replaced)")->capture_default_str();
-  cmd->add_option("--frames", o->frames, "Frames to render")->check(CLI::Range(2, 100000))->capture_default_str();
+  CLI::App* cmd = app.add_subcommand(
+      "demo", "Render a walking scene, run the whole pipeline on it and score it");
+  cmd->add_option("--out", o->out, "Folder for the dataset and pictures (replaced)")
+      ->capture_default_str();
+  cmd->add_option("--frames", o->frames, "Frames to render")
+      ->check(CLI::Range(2, 100000))
+      ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   cmd->callback([o, &g] {
     namespace fs = std::filesystem;
@@ -47,48 +53,36 @@ void register_demo(CLI::App& app, const GlobalOptions& g) {
     sim::synthesize(sp, dataset.string(), so);
     if (bar) bar->finish();
 
-    auto source = open_depth_source(dataset.string(), true);
-    const auto labels = read_labels(source->info().labels_path);
-    Progress reading("demo: read back", source->size(), g);
+    const fs::path overlays = fs::path(o->out) / "overlay";
+    const fs::path results = fs::path(o->out) / "results.jsonl";
+    ResultWriter writer(results.string());
     std::vector<cv::Mat> tiles;
-    std::size_t persons = 0, valid = 0, pixels = 0;
-    double nearest = 1e9, farthest = 0.0;
-    DepthFrame f;
-    while (source->read(f)) {
-      const cv::Mat m = f.metres();
-      valid += static_cast<std::size_t>(cv::countNonZero(m));
-      pixels += m.total();
-      const auto it = labels.find(f.number);
-      if (it != labels.end()) {
-        for (const PersonLabel& p : it->second.persons) {
-          ++persons;
-          if (p.position_m) {
-            nearest = std::min(nearest, p.position_m->y());
-            farthest = std::max(farthest, p.position_m->y());
-          }
-        }
-      }
-      if (tiles.size() < 8 && f.number % std::max<std::int64_t>(1, o->frames / 8) == 0) {
-        cv::Mat d = colourize_depth(f.depth, f.depth_scale);
-        if (it != labels.end())
-          for (const PersonLabel& p : it->second.persons)
-            if (p.bbox) draw_person(d, *p.bbox, std::to_string(p.id), p.orientation_deg, {255, 255, 255});
-        tiles.push_back(d);
-      }
-      reading.tick();
-    }
-    reading.finish();
-    const fs::path sheet = fs::path(o->out) / "preview.png";
-    if (!cv::imwrite(sheet.string(), contact_sheet(tiles, 4, 320)))
+    std::vector<std::string> captions;
+    const std::int64_t every = std::max(1, o->frames / 12);
+    const EvalReport r = evaluate_folder(
+        dataset.string(), o->pipeline, o->out, g,
+        [&](const DepthFrame& frame, const PipelineStep& step, const FrameLabel* label) {
+          writer.write(step.result);
+          write_overlay(overlays.string(), frame, step.result);
+          if (frame.number % every != 0 || tiles.size() >= 12) return;
+          cv::Mat image = overlay_image(frame, step.result);
+          std::string caption = fmt::format("frame {}", frame.number);
+          if (label && !label->persons.empty() && label->persons[0].orientation_deg)
+            caption += fmt::format(", truth {:.0f} deg", *label->persons[0].orientation_deg);
+          if (!step.result.persons.empty() && step.result.persons[0].orientation_deg)
+            caption += fmt::format(", orient {:.0f} deg", *step.result.persons[0].orientation_deg);
+          tiles.push_back(image);
+          captions.push_back(caption);
+        });
+    const fs::path sheet = fs::path(o->out) / "overlays.png";
+    if (!cv::imwrite(sheet.string(), contact_sheet(tiles, 4, 320, captions)))
       throw BadInput(sheet.string(), "cannot write the PNG");
-    const Camera& cam = source->camera();
-    std::cout << fmt::format(
-        "demo: {} frames of {}x{} ({:.1f} % valid depth), camera {:.2f} m high, pitch {:.1f} deg\n"
-        "demo: {} labelled person-frames walking the 000 square, {:.2f} to {:.2f} m ahead\n"
-        "demo: dataset {}\ndemo: contact sheet {}\n",
-        source->size(), cam.pinhole.width, cam.pinhole.height,
-        pixels ? 100.0 * valid / pixels : 0.0, cam.ground.height_m, cam.ground.pitch_deg, persons,
-        nearest, farthest, dataset.string(), sheet.string());
+    std::cout << "demo: " << o->frames << " frames of the 000 square walk rendered to "
+              << dataset.string() << "\n";
+    print_report(r, o->pipeline);
+    std::cout << "wrote:           " << results.string() << " (run output)\n"
+              << "wrote:           " << overlays.string() << "/ (one PNG per frame)\n"
+              << "wrote:           " << sheet.string() << "\n";
   });
 }
 

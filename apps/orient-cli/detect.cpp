@@ -1,11 +1,13 @@
-// orient-cli detect: the detector, box tracker and positions over a folder, as run output JSONL.
+// orient-cli detect and run: the pipeline over a folder as run output JSONL (detect without the
+// orientation stages), and what the pipeline commands share: model paths, options, overlays.
 
 #include <CLI/CLI.hpp>
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+#include <optional>
 
 #include "commands.hpp"
 #include "detect_run.hpp"
@@ -25,15 +27,10 @@ namespace orient::cli {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr const char* kModelFile = "detector.model";
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 }  // namespace
 
-std::string default_detector_model_path() {
+std::string default_model_path(const std::string& file) {
   std::vector<fs::path> dirs;
   if (const char* env = std::getenv("ORIENT_MODEL_DIR"); env != nullptr && *env != '\0')
     dirs.emplace_back(env);
@@ -41,12 +38,12 @@ std::string default_detector_model_path() {
   dirs.emplace_back(ORIENT_SOURCE_MODEL_DIR);
   for (const fs::path& d : dirs) {
     std::error_code ec;
-    if (fs::is_regular_file(d / kModelFile, ec)) return (d / kModelFile).string();
+    if (fs::is_regular_file(d / file, ec)) return (d / file).string();
   }
-  return (fs::path(ORIENT_SOURCE_MODEL_DIR) / kModelFile).string();
+  return (fs::path(ORIENT_SOURCE_MODEL_DIR) / file).string();
 }
 
-void add_detect_options(CLI::App& cmd, DetectOptions& o) {
+void add_pipeline_options(CLI::App& cmd, PipelineOptions& o, bool orientation) {
   cmd.add_option("--model", o.model,
                  "Detector model (default: detector.model in $ORIENT_MODEL_DIR, the installed "
                  "share/orient/models or the source tree's models/)");
@@ -56,84 +53,105 @@ void add_detect_options(CLI::App& cmd, DetectOptions& o) {
   cmd.add_option("--min-hits", o.min_hits, "Detections before a track is reported")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  cmd.add_option("--overlay", o.overlay_dir, "Write a PNG per frame with the boxes to this folder");
+  cmd.add_option("--overlay", o.overlay_dir, "Write a PNG per frame with the persons to this folder");
+  if (!orientation) return;
+  cmd.add_option("--orientation-model", o.orientation_model,
+                 "Orientation model (default: orientation.model, found like the detector's)");
+  cmd.add_flag("!--no-face", o.face_cue, "Do not use the face cue on colour frames");
 }
 
-DetectPipeline::DetectPipeline(const DetectOptions& options, const Camera& camera)
-    : model_path_(options.model.empty() ? default_detector_model_path() : options.model),
-      camera_(camera) {
-  DetectorModel model = DetectorModel::load(model_path_);
-  HogDepthDetectorParams dp;
-  dp.layout = model.layout();
-  dp.search = options.search == "multiscale" ? SearchMode::multiscale : SearchMode::depth_guided;
-  detector_ = HogDepthDetector::create(dp, std::move(model));
-  BoxTrackerParams tp;
-  tp.min_hits = options.min_hits;
-  tracker_ = BoxTracker::create(tp, camera_);
-}
-
-DetectStep DetectPipeline::process(const DepthFrame& frame) {
-  DetectStep step;
-  auto t0 = std::chrono::steady_clock::now();
-  step.detections = detector_->detect(frame, camera_);
-  step.detect_ms = ms_since(t0);
-  t0 = std::chrono::steady_clock::now();
-  step.tracks = tracker_->update(step.detections, frame.timestamp_s, &frame);
-  step.track_ms = ms_since(t0);
-  step.result.frame = frame.number;
-  step.result.timestamp_s = frame.timestamp_s;
-  for (const Track& t : step.tracks) {
-    if (!t.confirmed) continue;
-    PersonEstimate& p = step.result.persons.emplace_back();
-    p.track_id = t.id;
-    p.target = t.target;
-    p.bbox = t.box;
-    p.position_m = t.position_m;
-    const Eigen::Vector2d v(t.velocity_mps.x(), t.velocity_mps.y());
-    p.speed_mps = v.norm();
+std::unique_ptr<Pipeline> make_pipeline(PipelineOptions& o, const Camera& camera,
+                                        bool orientation) {
+  if (o.model.empty()) o.model = default_model_path("detector.model");
+  PipelineParams p;
+  p.detector.search = o.search == "multiscale" ? SearchMode::multiscale : SearchMode::depth_guided;
+  p.tracker.min_hits = o.min_hits;
+  p.use_face_cue = orientation && o.face_cue;
+  std::shared_ptr<const OrientationRegressor> regressor;
+  if (orientation) {
+    if (o.orientation_model.empty()) o.orientation_model = default_model_path("orientation.model");
+    regressor = load_orientation_model(o.orientation_model);
   }
-  return step;
+  return Pipeline::create(p, camera, DetectorModel::load(o.model), std::move(regressor));
+}
+
+cv::Mat overlay_image(const DepthFrame& frame, const FrameResult& result,
+                      const std::vector<Box>& truth_boxes) {
+  cv::Mat image = colourize_depth(frame.depth, frame.depth_scale);
+  for (const Box& b : truth_boxes) draw_person(image, b, "", std::nullopt, {255, 255, 255});
+  for (const PersonEstimate& p : result.persons)
+    draw_person(image, p.bbox, (p.target ? "* " : "") + std::to_string(p.track_id),
+                p.orientation_deg, p.target ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 255, 255),
+                p.walking_direction_deg);
+  return image;
 }
 
 void write_overlay(const std::string& overlay_dir, const DepthFrame& frame,
                    const FrameResult& result, const std::vector<Box>& truth_boxes) {
   fs::create_directories(overlay_dir);
-  cv::Mat image = colourize_depth(frame.depth, frame.depth_scale);
-  for (const Box& b : truth_boxes) draw_person(image, b, "", std::nullopt, {255, 255, 255});
-  for (const PersonEstimate& p : result.persons)
-    draw_person(image, p.bbox, (p.target ? "* " : "") + std::to_string(p.track_id), std::nullopt,
-                p.target ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 255, 255));
   const std::string path = (fs::path(overlay_dir) / frame_file_name(frame.number)).string();
-  if (!cv::imwrite(path, image)) throw BadInput(path, "cannot write the PNG");
+  if (!cv::imwrite(path, overlay_image(frame, result, truth_boxes)))
+    throw BadInput(path, "cannot write the PNG");
 }
 
-void register_detect(CLI::App& app, const GlobalOptions& g) {
+namespace {
+
+// detect and run are one loop: the pipeline with or without its orientation stages, JSONL
+// written as each frame is done, overlays as PNGs or a video.
+void register_pipeline_run(CLI::App& app, const GlobalOptions& g, const std::string& name,
+                           const std::string& help, bool orientation) {
   struct Options {
     std::string dir;
     std::string out = "-";
-    DetectOptions detect;
+    std::string video;
+    PipelineOptions pipeline;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand(
-      "detect", "Find, track and place people in a dataset folder (run output JSON Lines)");
+  CLI::App* cmd = app.add_subcommand(name, help);
   cmd->add_option("DIR", o->dir, "Dataset folder (orient or TUM RGB-D)")->required();
   cmd->add_option("--out", o->out, "JSON Lines file to write ('-' = stdout)")
       ->capture_default_str();
-  add_detect_options(*cmd, o->detect);
-  cmd->callback([o, &g] {
+  cmd->add_option("--video", o->video, "Also write the overlays as a video (MJPG .avi)");
+  add_pipeline_options(*cmd, o->pipeline, orientation);
+  cmd->callback([o, &g, name, orientation] {
     auto source = open_depth_source(o->dir);
-    DetectPipeline pipeline(o->detect, source->camera());
+    const Camera& camera = source->camera();
+    const auto pipeline = make_pipeline(o->pipeline, camera, orientation);
     ResultWriter writer(o->out);
-    Progress progress("detect", source->size(), g);
+    std::optional<cv::VideoWriter> video;
+    if (!o->video.empty()) {
+      video.emplace(o->video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                    camera.fps > 0.0 ? camera.fps : 30.0,
+                    cv::Size(camera.pinhole.width, camera.pinhole.height));
+      if (!video->isOpened()) throw BadInput(o->video, "cannot open a video for writing");
+    }
+    Progress progress(name, source->size(), g);
     DepthFrame frame;
     while (source->read(frame)) {
-      const DetectStep step = pipeline.process(frame);
+      const PipelineStep step = pipeline->process(frame);
       writer.write(step.result);
-      if (!o->detect.overlay_dir.empty()) write_overlay(o->detect.overlay_dir, frame, step.result);
+      if (!o->pipeline.overlay_dir.empty())
+        write_overlay(o->pipeline.overlay_dir, frame, step.result);
+      if (video) video->write(overlay_image(frame, step.result));
       progress.tick();
     }
     progress.finish();
   });
+}
+
+}  // namespace
+
+void register_detect(CLI::App& app, const GlobalOptions& g) {
+  register_pipeline_run(app, g, "detect",
+                        "Find, track and place people in a dataset folder (run output JSON Lines, "
+                        "orientation fields null)",
+                        false);
+}
+
+void register_run(CLI::App& app, const GlobalOptions& g) {
+  register_pipeline_run(
+      app, g, "run",
+      "Every person's position and orientation in a dataset folder (run output JSON Lines)", true);
 }
 
 }  // namespace orient::cli

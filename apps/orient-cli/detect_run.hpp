@@ -1,7 +1,6 @@
 #pragma once
-// What `detect` and `eval-detect` share: the default model's location, the options that build
-// the detector and tracker, and the per-frame pipeline (detector, box tracker, positions) whose
-// output is one run-output FrameResult per frame.
+// What detect, run, eval-detect, eval and demo share: where the default models are, the options
+// that build the pipeline, and the overlay drawing.
 
 #include <memory>
 #include <string>
@@ -9,9 +8,8 @@
 
 #include "orient/camera.hpp"
 #include "orient/depth_frame.hpp"
-#include "orient/detector.hpp"
+#include "orient/pipeline.hpp"
 #include "orient/results.hpp"
-#include "orient/tracker.hpp"
 
 namespace CLI {
 class App;
@@ -19,51 +17,39 @@ class App;
 
 namespace orient::cli {
 
-/// The default detector model: detector.model in the first existing of $ORIENT_MODEL_DIR, the
-/// installed data folder and the source tree's models/ (the source tree's path when none exists,
-/// so that the error names it).
-std::string default_detector_model_path();
+/// `file` (e.g. "detector.model") in the first existing of $ORIENT_MODEL_DIR, the installed
+/// data folder and the source tree's models/ (the source tree's path when none exists, so that
+/// the error names it).
+std::string default_model_path(const std::string& file);
 
-/// Options of the detection pipeline, shared by detect and eval-detect.
-struct DetectOptions {
-  std::string model;             ///< empty = default_detector_model_path()
-  std::string search = "depth";  ///< "depth" or "multiscale"
+/// Options of the pipeline, shared by the commands that run it.
+struct PipelineOptions {
+  std::string model;              ///< detector model; empty = default_model_path("detector.model")
+  std::string orientation_model;  ///< empty = default_model_path("orientation.model")
+  std::string search = "depth";   ///< "depth" or "multiscale"
   int min_hits = BoxTrackerParams{}.min_hits;
+  bool face_cue = true;     ///< use the Haar face cue on colour frames
   std::string overlay_dir;  ///< empty = no overlay PNGs
 };
 
-/// Adds --model, --search, --min-hits and --overlay to `cmd`.
-void add_detect_options(CLI::App& cmd, DetectOptions& o);
+/// Adds --model, --search, --min-hits and --overlay to `cmd`; with `orientation` also
+/// --orientation-model and --no-face.
+void add_pipeline_options(CLI::App& cmd, PipelineOptions& o, bool orientation);
 
-/// One frame through the pipeline.
-struct DetectStep {
-  std::vector<Detection> detections;  ///< the detector's output, best first
-  std::vector<Track> tracks;          ///< every track after the update (tentative included)
-  FrameResult result;                 ///< confirmed tracks as run output
-  double detect_ms = 0.0;             ///< wall time of the detector
-  double track_ms = 0.0;              ///< wall time of the tracker update and positions
-};
+/// The pipeline over `camera`'s frames, with the orientation stages when `orientation` is set
+/// (else the orientation fields stay null). Loads the models (BadInput naming the file when one
+/// is missing or corrupt) and fills in their paths in `o`.
+std::unique_ptr<Pipeline> make_pipeline(PipelineOptions& o, const Camera& camera,
+                                        bool orientation);
 
-/// Detector + BoxTracker over one camera's frames.
-class DetectPipeline {
- public:
-  /// Loads the model (BadInput naming the file when it is missing or corrupt) and creates the
-  /// stages.
-  DetectPipeline(const DetectOptions& options, const Camera& camera);
-  DetectStep process(const DepthFrame& frame);
-  const std::string& model_path() const { return model_path_; }
-
- private:
-  std::string model_path_;
-  Camera camera_;
-  std::unique_ptr<HogDepthDetector> detector_;
-  std::unique_ptr<BoxTracker> tracker_;
-};
-
-/// The colourised depth of `frame` with `result`'s persons drawn (track id; the target in green),
-/// written as overlay_dir/<frame number>.png (the folder is created). Throws BadInput when the
-/// PNG cannot be written.
+/// The colourised depth of `frame` with `result`'s persons drawn (track id; the target in green;
+/// the orientation as an arrow and the walking direction as a thinner one), written as
+/// overlay_dir/<frame number>.png (the folder is created). White boxes: `truth_boxes`. Throws
+/// BadInput when the PNG cannot be written.
 void write_overlay(const std::string& overlay_dir, const DepthFrame& frame,
                    const FrameResult& result, const std::vector<Box>& truth_boxes = {});
+/// The same image, not written.
+cv::Mat overlay_image(const DepthFrame& frame, const FrameResult& result,
+                      const std::vector<Box>& truth_boxes = {});
 
 }  // namespace orient::cli

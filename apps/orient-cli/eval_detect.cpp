@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "detect_run.hpp"
+#include "eval_common.hpp"
 #include "orient/depth_source.hpp"
 #include "orient/error.hpp"
 #include "orient/evaluation.hpp"
@@ -21,29 +22,6 @@
 
 namespace orient::cli {
 namespace {
-
-/// The evaluation's scope: people 1.0-4.0 m ahead whose upper-body box is inside the image.
-struct Scope {
-  double min_distance_m = 1.0;
-  double max_distance_m = 4.0;
-};
-
-std::vector<EvalTruth> truths_of(const FrameLabel& label, const Camera& camera,
-                                 const Scope& scope) {
-  std::vector<EvalTruth> out;
-  for (const PersonLabel& p : label.persons) {
-    EvalTruth& t = out.emplace_back();
-    t.id = p.id;
-    t.box = p.bbox;
-    t.position_m = p.position_m;
-    if (p.position_m)
-      t.ignore =
-          p.position_m->y() < scope.min_distance_m || p.position_m->y() > scope.max_distance_m;
-    if (p.bbox && touches_border(*p.bbox, camera.pinhole.width, camera.pinhole.height))
-      t.ignore = true;
-  }
-  return out;
-}
 
 /// OpenCV's default people detector (Dalal-Triggs HOG + linear SVM, 64x128 full-body windows).
 /// Its full-body box is mapped to the upper-body box of docs/formats.md: the INRIA person spans
@@ -84,44 +62,6 @@ class PeerHog {
   cv::HOGDescriptor hog_;
 };
 
-nlohmann::json metrics_json(const DetectionMetrics& m, bool with_ap) {
-  nlohmann::json j = {
-      {"truths", m.truths},
-      {"ignored_truths", m.ignored_truths},
-      {"estimates", m.estimates},
-      {"true_positives", m.true_positives},
-      {"false_positives", m.false_positives},
-      {"false_negatives", m.false_negatives},
-      {"recall", m.recall},
-      {"precision", m.precision},
-      {"false_positives_per_100_frames", m.false_positives_per_100_frames},
-      {"position_pairs", m.position_pairs},
-      {"mean_position_error_m",
-       m.position_pairs ? nlohmann::json(m.mean_position_error_m) : nlohmann::json()},
-      {"max_position_error_m",
-       m.position_pairs ? nlohmann::json(m.max_position_error_m) : nlohmann::json()},
-      {"id_switches", m.id_switches}};
-  if (with_ap) j["average_precision"] = m.average_precision;
-  return j;
-}
-
-void print_metrics(const std::string& title, const DetectionMetrics& m, bool with_ap,
-                   bool with_ids) {
-  std::cout << title << "\n"
-            << fmt::format("  recall:          {:.2f} % ({} of {} persons; {} out of scope)\n",
-                           100.0 * m.recall, m.true_positives, m.truths, m.ignored_truths)
-            << fmt::format("  precision:       {:.2f} % ({} of {} estimates)\n",
-                           100.0 * m.precision, m.true_positives, m.estimates);
-  if (with_ap) std::cout << fmt::format("  AP@0.5:          {:.4f}\n", m.average_precision);
-  std::cout << fmt::format("  FP / 100 frames: {:.2f} ({} false positives)\n",
-                           m.false_positives_per_100_frames, m.false_positives);
-  if (m.position_pairs > 0)
-    std::cout << fmt::format(
-        "  position error:  mean {:.1f} cm, max {:.1f} cm (floor x, y; {} matches)\n",
-        100.0 * m.mean_position_error_m, 100.0 * m.max_position_error_m, m.position_pairs);
-  if (with_ids) std::cout << fmt::format("  id switches:     {}\n", m.id_switches);
-}
-
 }  // namespace
 
 void register_eval_detect(CLI::App& app, const GlobalOptions& g) {
@@ -129,7 +69,7 @@ void register_eval_detect(CLI::App& app, const GlobalOptions& g) {
     std::string dir;
     bool json = false;
     bool peer = false;
-    DetectOptions detect;
+    PipelineOptions detect;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -138,15 +78,15 @@ void register_eval_detect(CLI::App& app, const GlobalOptions& g) {
   cmd->add_flag("--json", o->json, "Print the figures as one JSON object");
   cmd->add_flag("--peer-opencv", o->peer,
                 "Also run OpenCV's HOG people detector (colour frames if present, else depth)");
-  add_detect_options(*cmd, o->detect);
+  add_pipeline_options(*cmd, o->detect, false);
   cmd->callback([o, &g] {
     auto source = open_depth_source(o->dir, o->peer);
     const DepthSourceInfo& info = source->info();
     if (info.labels_path.empty()) throw BadInput(o->dir, "has no labels.jsonl to evaluate against");
     const std::map<std::int64_t, FrameLabel> labels = read_labels(info.labels_path);
     const Camera& camera = source->camera();
-    DetectPipeline pipeline(o->detect, camera);
-    const Scope scope;
+    const auto pipeline = make_pipeline(o->detect, camera, false);
+    const EvalScope scope;
     DetectionEvaluator detector_eval, tracker_eval, peer_eval;
     std::optional<PeerHog> peer;
     if (o->peer) peer.emplace();
@@ -155,14 +95,14 @@ void register_eval_detect(CLI::App& app, const GlobalOptions& g) {
     Progress progress("eval-detect", source->size(), g);
     DepthFrame frame;
     while (source->read(frame)) {
-      const DetectStep step = pipeline.process(frame);
-      detect_ms += step.detect_ms;
-      track_ms += step.track_ms;
+      const PipelineStep step = pipeline->process(frame);
+      detect_ms += step.timings.detector_ms;
+      track_ms += step.timings.tracker_ms;
       const auto label = labels.find(frame.number);
       std::vector<Box> truth_boxes;
       if (label != labels.end()) {
         ++labelled;
-        const std::vector<EvalTruth> truths = truths_of(label->second, camera, scope);
+        const std::vector<EvalTruth> truths = truths_of(label->second, frame, camera, scope);
         for (const EvalTruth& t : truths)
           if (t.box) truth_boxes.push_back(*t.box);
         std::vector<EvalEstimate> dets;
@@ -201,7 +141,7 @@ void register_eval_detect(CLI::App& app, const GlobalOptions& g) {
     if (o->json) {
       nlohmann::json j = {
           {"folder", o->dir},
-          {"model", pipeline.model_path()},
+          {"model", o->detect.model},
           {"search", o->detect.search},
           {"frames", frames},
           {"labelled_frames", labelled},
@@ -209,7 +149,8 @@ void register_eval_detect(CLI::App& app, const GlobalOptions& g) {
           {"scope",
            {{"min_distance_m", scope.min_distance_m},
             {"max_distance_m", scope.max_distance_m},
-            {"box_inside_image", true}}},
+            {"box_inside_image", true},
+            {"min_visible_fraction", scope.min_visible_fraction}}},
           {"detector", metrics_json(dm, true)},
           {"tracker", metrics_json(tm, false)},
           {"ms_per_frame",
@@ -225,15 +166,16 @@ void register_eval_detect(CLI::App& app, const GlobalOptions& g) {
       return;
     }
     std::cout << "folder:          " << o->dir << "\n"
-              << "model:           " << pipeline.model_path() << " (search " << o->detect.search
+              << "model:           " << o->detect.model << " (search " << o->detect.search
               << ")\n"
               << "frames:          " << frames << " (" << labelled << " labelled";
     if (labelled < frames) std::cout << ", " << frames - labelled << " unlabelled not evaluated";
     std::cout << ")\n"
               << fmt::format(
                      "scope:           people {:.1f}-{:.1f} m ahead, upper-body box inside "
-                     "the image\n",
-                     scope.min_distance_m, scope.max_distance_m);
+                     "the image, at least {:.0f} % of the torso in view\n",
+                     scope.min_distance_m, scope.max_distance_m,
+                     100.0 * scope.min_visible_fraction);
     print_metrics("detector (every detection, IoU >= 0.5):", dm, true, false);
     print_metrics(
         fmt::format("tracker (reported persons: confirmed after {} hits):", o->detect.min_hits), tm,

@@ -17,7 +17,10 @@ int main(int argc, char** argv) {
   orient::cli::register_preview(app, g);
   orient::cli::register_demo(app, g);
   orient::cli::register_train_detector(app, g);
+  orient::cli::register_train_orientation(app, g);
   orient::cli::register_detect(app, g);
   orient::cli::register_eval_detect(app, g);
+  orient::cli::register_run(app, g);
+  orient::cli::register_eval(app, g);
   return orient::cli::run(app, argc, argv, std::cout, std::cerr);
 }

@@ -17,30 +17,6 @@
 namespace orient::cli {
 namespace {
 
-namespace fs = std::filesystem;
-
-/// The dataset folders of `paths`: each folder itself when it holds camera.yaml (or is a TUM
-/// sequence), else its immediate subfolders that do (a `synth --scenario train` output).
-std::vector<std::string> expand_dataset_folders(const std::vector<std::string>& paths) {
-  std::vector<std::string> out;
-  for (const std::string& p : paths) {
-    const fs::path dir(p);
-    if (!fs::is_directory(dir)) throw BadInput(p, "no such folder");
-    if (fs::exists(dir / "camera.yaml") || fs::exists(dir / "depth.txt")) {
-      out.push_back(p);
-      continue;
-    }
-    std::vector<std::string> subs;
-    for (const auto& e : fs::directory_iterator(dir))
-      if (e.is_directory() && fs::exists(e.path() / "camera.yaml"))
-        subs.push_back(e.path().string());
-    if (subs.empty()) throw BadInput(p, "neither a dataset folder nor a folder of dataset folders");
-    std::sort(subs.begin(), subs.end());
-    out.insert(out.end(), subs.begin(), subs.end());
-  }
-  return out;
-}
-
 struct LabelledSource {
   std::unique_ptr<DepthSource> source;
   std::map<std::int64_t, FrameLabel> labels;

@@ -119,6 +119,37 @@ Script static_script(std::uint64_t seed) {
   return s;
 }
 
+// The continuous-angle target set: one standing subject at a random orientation and floor spot
+// (1.5-3.5 m ahead, up to 1.2 m aside but fully in view), a new spot and angle every few frames
+// (sway between them), one room per subject.
+Script continuous_script(std::uint64_t seed, const PinholeCamera& cam, double fps) {
+  constexpr int kFramesPerPose = 4, kPerSubject = 48;
+  const double tan_half_fov = 0.5 * cam.width / cam.fx;
+  Script s;
+  s.natural_frames = 6 * kPerSubject;
+  s.scene_params = [](int) { return room_clear_of({{{-1.2, 2.5}, {1.2, 2.5}, 1.1}}); };
+  s.snapshot = [=](int i) {
+    Snapshot snap;
+    snap.scene_key = i / kPerSubject;
+    const int pose = i / kFramesPerPose;
+    std::mt19937_64 rng(mix(seed, 1000 + pose));
+    PersonNow p;
+    p.subject = subject_for(mix(seed, snap.scene_key));
+    const double y = uniform(rng, 1.5, 3.5);
+    const double max_x = std::min(1.2, y * tan_half_fov - 0.4);  // shoulders stay in view
+    const Eigen::Vector2d xy(uniform(rng, -max_x, max_x), y);
+    StandingParams sp;
+    sp.floor_xy = xy;
+    sp.yaw_deg = yaw_for_orientation(uniform(rng, -180.0, 180.0));
+    sp.seed = mix(seed, 2000 + pose);
+    const double t0 = uniform(rng, 0.0, sp.duration_s - 1.0);
+    p.motion = make_standing(p.subject, sp)->sample(t0 + (i % kFramesPerPose) / fps);
+    snap.persons.push_back(std::move(p));
+    return snap;
+  };
+  return s;
+}
+
 // The 13 floor positions of the 000 document's Table 7.
 Script position_grid_script(std::uint64_t seed) {
   static const std::vector<Eigen::Vector2d> kGrid = {
@@ -366,6 +397,7 @@ Script train_script(std::uint64_t seed, const PinholeCamera& cam) {
 Script make_script(const ScenarioParams& p) {
   const std::string& n = p.name;
   if (n == "static") return static_script(p.seed);
+  if (n == "continuous") return continuous_script(p.seed, p.pinhole, p.fps);
   if (n == "position-grid") return position_grid_script(p.seed);
   if (n == "walk-square") return pattern_walk_script(p.seed, false, p.fps);
   if (n == "walk-diamond") return pattern_walk_script(p.seed, true, p.fps);
@@ -447,9 +479,10 @@ class ScenarioImpl final : public Scenario {
     cam.depth_scale = p.depth_scale;
     cam.fps = p.fps;
     cam.height_given = true;
-    // Mounting: a robot's head or a tripod; training spans the whole range the issue names.
+    // Mounting: a robot's head or a tripod. Training stops at 12 deg down: steeper cuts most heads
+    // at 1.5 m, and a cut head teaches the detector little.
     cam.ground.height_m = train ? uniform(rng, 0.8, 1.6) : uniform(rng, 1.1, 1.5);
-    cam.ground.pitch_deg = train ? uniform(rng, -5.0, 20.0) : uniform(rng, -3.0, 8.0);
+    cam.ground.pitch_deg = train ? uniform(rng, -5.0, 12.0) : uniform(rng, -3.0, 8.0);
     // Round to what camera.yaml keeps, so a dataset read back is the dataset rendered.
     cam.ground.height_m = std::round(cam.ground.height_m * 1000.0) / 1000.0;
     cam.ground.pitch_deg = std::round(cam.ground.pitch_deg * 100.0) / 100.0;
@@ -577,8 +610,8 @@ class ScenarioImpl final : public Scenario {
 
 const std::vector<std::string>& scenario_names() {
   static const std::vector<std::string> names = {
-      "static",        "position-grid", "walk-square", "walk-diamond", "multi-person",
-      "moving-camera", "gestures",      "negatives",   "train"};
+      "static",       "continuous", "position-grid", "walk-square", "walk-diamond",
+      "multi-person", "moving-camera", "gestures",   "negatives",   "train"};
   return names;
 }
 

@@ -154,14 +154,27 @@ cv::Mat plot_angles(const std::vector<AngleSeries>& series, const std::string& t
   label(img, x_label, {right - 120, height - 8}, 0.4);
   int legend_x = left + 300;
   for (const AngleSeries& s : series) {
+    // A line is broken where the series has a gap (3x its median step) or wraps at +-180.
+    std::vector<double> steps;
+    for (std::size_t i = 1; i < s.points.size(); ++i)
+      steps.push_back(s.points[i].first - s.points[i - 1].first);
+    double max_step = 0.0;
+    if (!steps.empty()) {
+      std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2),
+                       steps.end());
+      max_step = 3.0 * steps[steps.size() / 2];
+    }
     for (std::size_t i = 0; i < s.points.size(); ++i) {
-      const cv::Point p = at(s.points[i].first, s.points[i].second);
+      const auto& [x, a] = s.points[i];
+      const cv::Point p = at(x, a);
       if (s.dots) {
         cv::circle(img, p, 2, s.colour, cv::FILLED, cv::LINE_AA);
-      } else if (i > 0 && std::abs(diff_deg(s.points[i].second, s.points[i - 1].second)) ==
-                              std::abs(s.points[i].second - s.points[i - 1].second)) {
-        cv::line(img, at(s.points[i - 1].first, s.points[i - 1].second), p, s.colour, 2, cv::LINE_AA);
+        continue;
       }
+      if (i == 0) continue;
+      const auto& [px, pa] = s.points[i - 1];
+      if (x - px <= max_step && std::abs(wrap_deg(a) - wrap_deg(pa)) <= 180.0)
+        cv::line(img, at(px, pa), p, s.colour, 2, cv::LINE_AA);
     }
     cv::rectangle(img, {legend_x, 12, 12, 8}, s.colour, cv::FILLED);
     label(img, s.name, {legend_x + 16, 20}, 0.4);

@@ -18,8 +18,8 @@
 namespace orient::sim {
 
 /// The scenario names `Scenario::create` accepts, in the order `orient-cli synth --help` lists
-/// them: static, position-grid, walk-square, walk-diamond, multi-person, moving-camera, gestures,
-/// negatives, train.
+/// them: static, continuous, position-grid, walk-square, walk-diamond, multi-person,
+/// moving-camera, gestures, negatives, train.
 const std::vector<std::string>& scenario_names();
 
 struct ScenarioParams {

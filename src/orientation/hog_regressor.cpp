@@ -1,0 +1,557 @@
+// HogRegressor: HOG + coarse range features of the box's crop, projected on principal components,
+// two RBF epsilon-SVRs on the sine and cosine of the ray-relative angle, evaluated densely over
+// their merged support vectors.
+#include "orient/hog_regressor.hpp"
+
+#include <svm.h>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <locale>
+#include <opencv2/core.hpp>
+#include <sstream>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "../core/model_file.hpp"
+#include "../detector/depth_window.hpp"
+#include "../detector/hog_features.hpp"
+#include "orient/angles.hpp"
+#include "orient/error.hpp"
+
+namespace orient {
+namespace {
+
+using detail::ModelFileReader;
+using detail::ModelFileWriter;
+
+constexpr const char* kMagic = "orient-orientation-hog";
+constexpr int kFormatVersion = 1;
+constexpr std::size_t kMinTrainingBoxes = 10;
+
+void require(bool ok, const char* field, const std::string& why) {
+  if (!ok) throw InvalidParams(std::string("HogRegressorParams.") + field + " " + why);
+}
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+// The fixed-aspect crop window of a box: as tall as the box, centred on it.
+Box crop_window(const Box& box, const HogDepthLayout& layout) {
+  const double w = box.h * layout.window_width_px / layout.window_height_px;
+  return {box.cx() - 0.5 * w, box.y, w, box.h};
+}
+
+// Bearing of the box's torso centre ray in G, degrees (+ = image right): the person's angle off
+// the camera's forward axis, seen from above. The ray's horizontal direction does not depend on
+// the depth along it.
+double bearing_deg(const Box& box, const Camera& camera) {
+  constexpr double kTorsoCentreRel = 0.67;  // PositionParams::torso_centre_rel
+  const PinholeCamera& k = camera.pinhole;
+  const Eigen::Vector3d ray_c((box.cx() - k.cx) / k.fx,
+                              (box.y + kTorsoCentreRel * box.h - k.cy) / k.fy, 1.0);
+  const Eigen::Vector3d ray_g = camera.ground.ground_from_camera().linear() * ray_c;
+  return rad2deg(std::atan2(ray_g.x(), ray_g.y()));
+}
+
+// HOG, coarse range cells, the box's width and height in metres.
+std::size_t raw_feature_count(const HogRegressorParams& p) {
+  return static_cast<std::size_t>(p.layout.feature_size() + p.coarse_cols * p.coarse_rows + 2);
+}
+
+// Raw (unstandardised) features of one crop, and of its mirror image.
+class FeatureExtractor {
+ public:
+  explicit FeatureExtractor(const HogRegressorParams& p) : p_(p), hog_(p.layout) {}
+
+  std::size_t size() const { return raw_feature_count(p_); }
+
+  // False when the crop has no valid reference range. `mirrored` may be null.
+  bool extract(const detail::DepthAccess& depth, const Camera& camera, const Box& box,
+               std::vector<float>& out, std::vector<float>* mirrored) const {
+    const Box window = crop_window(box, p_.layout);
+    const cv::Rect rect = window.to_rect(depth.width(), depth.height());
+    if (rect.empty()) return false;
+    const DepthFrame crop = range_crop(depth, camera.pinhole, rect);
+    detail::WindowSample s;
+    if (!detail::sample_depth_window(detail::DepthAccess(crop),
+                                     {window.x - rect.x, window.y - rect.y, window.w, window.h},
+                                     p_.layout, s))
+      return false;
+    const std::vector<float> coarse = coarse_range(s);
+    // The box's metric size at the torso's range: side-on people are narrow.
+    const float size_m[2] = {static_cast<float>(box.w * s.reference_depth_m / camera.pinhole.fx),
+                             static_cast<float>(box.h * s.reference_depth_m / camera.pinhole.fy)};
+    assemble(s.image, coarse, size_m, out);
+    if (mirrored) {
+      cv::Mat flipped;
+      cv::flip(s.image, flipped, 1);
+      std::vector<float> coarse_m(coarse.size());
+      const int cols = p_.coarse_cols;
+      for (std::size_t k = 0; k < coarse.size(); ++k) {
+        const int row = static_cast<int>(k) / cols, col = static_cast<int>(k) % cols;
+        coarse_m[k] = coarse[static_cast<std::size_t>(row * cols + cols - 1 - col)];
+      }
+      assemble(flipped, coarse_m, size_m, *mirrored);
+    }
+    return true;
+  }
+
+ private:
+  void assemble(const cv::Mat& image, const std::vector<float>& coarse, const float* size_m,
+                std::vector<float>& out) const {
+    hog_.compute(image, out);
+    out.insert(out.end(), coarse.begin(), coarse.end());
+    out.insert(out.end(), size_m, size_m + 2);
+  }
+
+  // The image's pixels in `rect` as range (distance from the optical centre, metres) instead of
+  // depth along the optical axis: a surface facing the ray through it is flat in range wherever
+  // it is in the image, while in depth it tilts by the ray's angle. So the crop of an off-axis
+  // person looks like that of a person on the axis with the same ray-relative angle.
+  static DepthFrame range_crop(const detail::DepthAccess& depth, const PinholeCamera& k,
+                               const cv::Rect& rect) {
+    DepthFrame crop;
+    crop.depth.create(rect.height, rect.width, CV_32FC1);
+    std::vector<float> col2(static_cast<std::size_t>(rect.width));
+    for (int i = 0; i < rect.width; ++i)
+      col2[i] = static_cast<float>(std::pow((rect.x + i - k.cx) / k.fx, 2));
+    for (int j = 0; j < rect.height; ++j) {
+      const float row2 = static_cast<float>(std::pow((rect.y + j - k.cy) / k.fy, 2));
+      float* out = crop.depth.ptr<float>(j);
+      for (int i = 0; i < rect.width; ++i)
+        out[i] = depth.at_unchecked(rect.x + i, rect.y + j) * std::sqrt(1.0f + row2 + col2[i]);
+    }
+    return crop;
+  }
+
+  // The crop's range samples (WindowSample::depth_m holds range here) averaged per coarse cell,
+  // relative to the reference range.
+  std::vector<float> coarse_range(const detail::WindowSample& s) const {
+    const int nw = p_.layout.window_width_px, nh = p_.layout.window_height_px;
+    const float limit = static_cast<float>(p_.coarse_range_m);
+    const float z_ref = static_cast<float>(s.reference_depth_m);
+    std::vector<float> out;
+    out.reserve(static_cast<std::size_t>(p_.coarse_cols * p_.coarse_rows));
+    for (int r = 0; r < p_.coarse_rows; ++r) {
+      for (int c = 0; c < p_.coarse_cols; ++c) {
+        double sum = 0.0;
+        int n = 0;
+        for (int j = r * nh / p_.coarse_rows; j < (r + 1) * nh / p_.coarse_rows; ++j)
+          for (int i = c * nw / p_.coarse_cols; i < (c + 1) * nw / p_.coarse_cols; ++i) {
+            const float d = s.depth_m[static_cast<std::size_t>(j * nw + i)];
+            if (d == 0.0f) continue;  // a hole says nothing
+            sum += d == detail::kOutsideImage ? limit : std::clamp(d - z_ref, -limit, limit);
+            ++n;
+          }
+        out.push_back(n > 0 ? static_cast<float>(sum / n) : limit);
+      }
+    }
+    return out;
+  }
+
+  HogRegressorParams p_;
+  detail::HogComputer hog_;
+};
+
+using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Shortest text that reads back to exactly `v`: the model's floats are stored as floats.
+std::string float_text(float v) {
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
+// Raw features -> SVM inputs: standardised (z = (x - mean) / scale), then projected onto the
+// principal components of the standardised training features. The few components keep the
+// model file small and each kernel value cheap; the dropped ones are mostly HOG noise.
+struct Projection {
+  Eigen::VectorXf mean, scale;  ///< per raw feature
+  RowMatrix basis;              ///< components x raw features, orthonormal rows
+
+  Eigen::VectorXf apply(const std::vector<float>& x) const {
+    const Eigen::Map<const Eigen::VectorXf> v(x.data(), static_cast<Eigen::Index>(x.size()));
+    return basis * (v - mean).cwiseQuotient(scale);
+  }
+
+  // The section text: one line "mean scale" per raw feature, then one line per component.
+  std::string text() const {
+    std::string out;
+    for (Eigen::Index j = 0; j < mean.size(); ++j)
+      out += float_text(mean[j]) + ' ' + float_text(scale[j]) + '\n';
+    for (Eigen::Index r = 0; r < basis.rows(); ++r) {
+      for (Eigen::Index j = 0; j < basis.cols(); ++j)
+        out += (j ? " " : "") + float_text(basis(r, j));
+      out += '\n';
+    }
+    return out;
+  }
+
+  static Projection parse(std::string_view text, std::size_t features, std::size_t components,
+                          const ModelFileReader& rd) {
+    std::istringstream in{std::string(text)};
+    in.imbue(std::locale::classic());
+    const auto n = static_cast<Eigen::Index>(features);
+    Projection p;
+    p.mean.resize(n);
+    p.scale.resize(n);
+    p.basis.resize(static_cast<Eigen::Index>(components), n);
+    for (Eigen::Index j = 0; j < n; ++j) in >> p.mean[j] >> p.scale[j];
+    for (Eigen::Index r = 0; r < p.basis.rows(); ++r)
+      for (Eigen::Index j = 0; j < n; ++j) in >> p.basis(r, j);
+    std::string extra;
+    if (!in || (in >> extra))
+      rd.fail("the projection section does not hold " + std::to_string(features) +
+              " feature scales and " + std::to_string(components) + " components");
+    if (!p.mean.allFinite() || !p.basis.allFinite() || !p.scale.allFinite() ||
+        !(p.scale.array() > 0.0f).all())
+      rd.fail("the projection section holds unusable values");
+    return p;
+  }
+};
+
+// One epsilon-SVR's part of the merged dense model: a coefficient per merged support vector.
+struct DenseSvr {
+  Eigen::VectorXf coef;
+  double rho = 0.0;
+};
+
+class HogRegressorImpl final : public HogRegressor {
+ public:
+  HogRegressorImpl(const HogRegressorParams& params, Projection projection, std::string sin_text,
+                   std::string cos_text, const std::string& source)
+      : params_(params),
+        extractor_(params),
+        projection_(std::move(projection)),
+        sin_text_(std::move(sin_text)),
+        cos_text_(std::move(cos_text)) {
+    const detail::SvmModelPtr s = detail::svm_model_from_text(sin_text_, source);
+    const detail::SvmModelPtr c = detail::svm_model_from_text(cos_text_, source);
+    gamma_ = check_svr(*s, source, "libsvm-sin");
+    if (check_svr(*c, source, "libsvm-cos") != gamma_)
+      throw BadInput(source, "the two SVRs' gamma differ");
+    merge({s.get(), c.get()}, source);
+  }
+
+  std::optional<OrientationEstimate> estimate(const DepthFrame& frame, const Camera& camera,
+                                              const Box& box) const override {
+    frame.validate("depth frame");
+    if (frame.width() != camera.pinhole.width || frame.height() != camera.pinhole.height)
+      throw BadInput("depth frame", "size " + std::to_string(frame.width()) + "x" +
+                                        std::to_string(frame.height()) + " is not the camera's " +
+                                        std::to_string(camera.pinhole.width) + "x" +
+                                        std::to_string(camera.pinhole.height));
+    if (box.empty()) return std::nullopt;
+    std::vector<float> x;
+    if (!extractor_.extract(detail::DepthAccess(frame), camera, box, x, nullptr))
+      return std::nullopt;
+    const auto [s, c] = predict(x);
+    OrientationEstimate e;
+    const double ray_relative = rad2deg(std::atan2(s, c));
+    e.orientation_deg = wrap_deg(ray_relative - bearing_deg(box, camera));
+    const double r = std::min(1.0, std::hypot(s, c));
+    e.std_deg = std::min(180.0, params_.std_at_unit_length_deg *
+                                    std::pow(std::max(r, 1e-6), -params_.std_length_exponent));
+    e.truncated =
+        touches_border(box, camera.pinhole.width, camera.pinhole.height, params_.border_margin_px);
+    if (e.truncated)
+      e.std_deg = std::min(
+          180.0, std::max(params_.truncated_min_std_deg, e.std_deg * params_.truncated_std_factor));
+    return e;
+  }
+
+  std::string name() const override { return "hog-svr"; }
+
+  void save(const std::string& path) const override {
+    const HogDepthLayout& l = params_.layout;
+    ModelFileWriter(kMagic, kFormatVersion)
+        .header("window", l.window_width_px, l.window_height_px)
+        .header("cell", l.cell_px)
+        .header("block", l.block_px)
+        .header("stride", l.block_stride_px)
+        .header("bins", l.bins)
+        .header("depth_gain_per_m", l.depth_gain_per_m)
+        .header("background_margin_m", l.background_margin_m)
+        .header("reference_region", l.reference_left_rel, l.reference_right_rel,
+                l.reference_top_rel, l.reference_bottom_rel)
+        .header("coarse", params_.coarse_cols, params_.coarse_rows)
+        .header("coarse_range_m", params_.coarse_range_m)
+        .header("features", extractor_.size())
+        .header("components", params_.components)
+        .header("target", "sin_cos_of_ray_relative_angle")
+        .section("projection", projection_.text())
+        .section("libsvm-sin", sin_text_)
+        .section("libsvm-cos", cos_text_)
+        .save(path);
+  }
+
+  const HogRegressorParams& params() const override { return params_; }
+  std::size_t support_vectors() const override { return static_cast<std::size_t>(sv_.rows()); }
+  std::size_t feature_count() const override { return extractor_.size(); }
+
+ private:
+  // The RBF gamma of a libsvm model that must be an epsilon-SVR over this feature count.
+  double check_svr(const svm_model& m, const std::string& source, const char* section) const {
+    if (m.param.svm_type != EPSILON_SVR || m.param.kernel_type != RBF)
+      throw BadInput(source, std::string(section) + " is not an RBF epsilon-SVR");
+    if (m.l < 1) throw BadInput(source, std::string(section) + " has no support vectors");
+    for (int i = 0; i < m.l; ++i)
+      for (const svm_node* p = m.SV[i]; p->index != -1; ++p)
+        if (p->index < 1 || p->index > params_.components)
+          throw BadInput(source, std::string(section) + " has feature index " +
+                                     std::to_string(p->index) + " outside 1.." +
+                                     std::to_string(params_.components));
+    return m.param.gamma;
+  }
+
+  // One dense row per distinct support vector of the models (the SVRs share most of theirs).
+  void merge(const std::vector<const svm_model*>& models, const std::string& source) {
+    const auto n = static_cast<std::size_t>(params_.components);
+    std::unordered_map<std::string, int> row_of;
+    std::vector<std::vector<float>> rows;
+    std::vector<std::vector<std::pair<int, double>>> coefs(models.size());
+    for (std::size_t k = 0; k < models.size(); ++k) {
+      const svm_model& m = *models[k];
+      for (int i = 0; i < m.l; ++i) {
+        std::vector<float> v(n, 0.0f);
+        for (const svm_node* p = m.SV[i]; p->index != -1; ++p)
+          v[static_cast<std::size_t>(p->index - 1)] = static_cast<float>(p->value);
+        const std::string key(reinterpret_cast<const char*>(v.data()), n * sizeof(float));
+        const auto [it, added] = row_of.emplace(key, static_cast<int>(rows.size()));
+        if (added) rows.push_back(std::move(v));
+        coefs[k].push_back({it->second, m.sv_coef[0][i]});
+      }
+    }
+    sv_.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(n));
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      sv_.row(static_cast<Eigen::Index>(r)) =
+          Eigen::Map<const Eigen::RowVectorXf>(rows[r].data(), static_cast<Eigen::Index>(n));
+    sv_sq_ = sv_.rowwise().squaredNorm();
+    for (std::size_t k = 0; k < models.size(); ++k) {
+      DenseSvr d;
+      d.coef = Eigen::VectorXf::Zero(sv_.rows());
+      for (const auto& [row, c] : coefs[k]) d.coef[row] += static_cast<float>(c);
+      d.rho = models[k]->rho[0];
+      if (!std::isfinite(d.rho)) throw BadInput(source, "an SVR's rho is not finite");
+      svr_.push_back(std::move(d));
+    }
+  }
+
+  // (sin, cos) of the ray-relative angle for raw features x.
+  std::pair<double, double> predict(const std::vector<float>& x) const {
+    const Eigen::VectorXf v = projection_.apply(x);
+    const Eigen::VectorXf d2 =
+        ((sv_sq_.array() + v.squaredNorm()) - 2.0f * (sv_ * v).array()).max(0.0f).matrix();
+    const Eigen::VectorXf k = (d2.array() * static_cast<float>(-gamma_)).exp().matrix();
+    return {static_cast<double>(svr_[0].coef.dot(k)) - svr_[0].rho,
+            static_cast<double>(svr_[1].coef.dot(k)) - svr_[1].rho};
+  }
+
+  HogRegressorParams params_;
+  FeatureExtractor extractor_;
+  Projection projection_;
+  std::string sin_text_, cos_text_;
+  double gamma_ = 0.0;
+  RowMatrix sv_;
+  Eigen::VectorXf sv_sq_;
+  std::vector<DenseSvr> svr_;  ///< sin, cos
+};
+
+// Standardisation and the leading principal components of the standardised samples.
+Projection fit_projection(const std::vector<std::vector<float>>& x, int components) {
+  const auto n = static_cast<Eigen::Index>(x.front().size());
+  Eigen::MatrixXd data(static_cast<Eigen::Index>(x.size()), n);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    data.row(static_cast<Eigen::Index>(i)) =
+        Eigen::Map<const Eigen::VectorXf>(x[i].data(), n).cast<double>().transpose();
+  Projection p;
+  const Eigen::RowVectorXd mean = data.colwise().mean();
+  data.rowwise() -= mean;
+  const Eigen::RowVectorXd sd = (data.colwise().squaredNorm() / data.rows()).cwiseSqrt();
+  p.mean = mean.transpose().cast<float>();
+  // A constant feature keeps scale 1 (it is 0 after centring).
+  p.scale = sd.transpose().unaryExpr([](double v) { return v > 1e-6 ? v : 1.0; }).cast<float>();
+  data.array().rowwise() /= p.scale.transpose().cast<double>().array();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(data.transpose() * data);
+  // Eigenvalues ascend: the last columns are the leading components.
+  p.basis = eig.eigenvectors().rightCols(components).rowwise().reverse().transpose().cast<float>();
+  return p;
+}
+
+// libsvm's sparse rows over dense samples; `nodes` must outlive the problem.
+svm_problem make_problem(const std::vector<std::vector<float>>& x, std::vector<svm_node>& nodes,
+                         std::vector<svm_node*>& rows, std::vector<double>& y) {
+  nodes.clear();
+  rows.clear();
+  const std::size_t n = x.front().size();
+  std::vector<std::size_t> start;
+  for (const auto& v : x) {
+    start.push_back(nodes.size());
+    for (std::size_t j = 0; j < n; ++j)
+      if (v[j] != 0.0f) nodes.push_back({static_cast<int>(j + 1), v[j]});
+    nodes.push_back({-1, 0.0});
+  }
+  for (std::size_t s : start) rows.push_back(&nodes[s]);
+  return svm_problem{static_cast<int>(x.size()), y.data(), rows.data()};
+}
+
+}  // namespace
+
+HogDepthLayout HogRegressorParams::default_layout() {
+  HogDepthLayout l;
+  l.window_width_px = 40;
+  l.window_height_px = 56;
+  l.depth_gain_per_m = 300.0;
+  return l;
+}
+
+void HogRegressorParams::validate() const {
+  layout.validate();
+  require(coarse_cols > 0 && coarse_cols <= layout.window_width_px, "coarse_cols",
+          "must be in 1..layout.window_width_px, got " + std::to_string(coarse_cols));
+  require(coarse_rows > 0 && coarse_rows <= layout.window_height_px, "coarse_rows",
+          "must be in 1..layout.window_height_px, got " + std::to_string(coarse_rows));
+  require(positive(coarse_range_m), "coarse_range_m", "must be positive");
+  const int features = static_cast<int>(raw_feature_count(*this));
+  require(components > 0 && components <= features, "components",
+          "must be in 1.." + std::to_string(features) + ", got " + std::to_string(components));
+  require(max_samples >= 2 * kMinTrainingBoxes, "max_samples",
+          "must be at least " + std::to_string(2 * kMinTrainingBoxes));
+  require(positive(gamma_scale), "gamma_scale", "must be positive");
+  require(positive(svm_c), "svm_c", "must be positive");
+  require(std::isfinite(svr_epsilon) && svr_epsilon >= 0.0, "svr_epsilon", "must be >= 0");
+  require(positive(std_at_unit_length_deg) && std_at_unit_length_deg <= 180.0,
+          "std_at_unit_length_deg", "must be in (0, 180]");
+  require(std::isfinite(std_length_exponent) && std_length_exponent >= 0.0, "std_length_exponent",
+          "must be >= 0");
+  require(std::isfinite(border_margin_px) && border_margin_px >= 0.0, "border_margin_px",
+          "must be >= 0");
+  require(std::isfinite(truncated_std_factor) && truncated_std_factor >= 1.0,
+          "truncated_std_factor", "must be >= 1");
+  require(std::isfinite(truncated_min_std_deg) && truncated_min_std_deg >= 0.0,
+          "truncated_min_std_deg", "must be >= 0");
+}
+
+std::unique_ptr<HogRegressor> HogRegressor::train(const HogRegressorParams& params,
+                                                  std::size_t frame_count,
+                                                  const OrientationFrameLoader& load,
+                                                  const OrientationTrainingProgress& progress) {
+  params.validate();
+  const FeatureExtractor extractor(params);
+  // Per usable box: its features and target r, then its mirror's (r -> -r).
+  std::vector<std::vector<float>> x;
+  std::vector<double> r;
+  for (std::size_t i = 0; i < frame_count; ++i) {
+    const OrientationTrainingFrame t = load(i);
+    const std::string source = "training frame " + std::to_string(i);
+    t.frame.validate(source);
+    if (t.boxes.size() != t.orientations_deg.size())
+      throw BadInput(source, std::to_string(t.boxes.size()) + " boxes but " +
+                                 std::to_string(t.orientations_deg.size()) + " orientations");
+    const detail::DepthAccess depth(t.frame);
+    for (std::size_t k = 0; k < t.boxes.size(); ++k) {
+      std::vector<float> f, m;
+      if (t.boxes[k].empty() ||
+          !extractor.extract(depth, t.camera, t.boxes[k], f, params.mirror ? &m : nullptr))
+        continue;
+      const double rel = wrap_deg(t.orientations_deg[k] + bearing_deg(t.boxes[k], t.camera));
+      x.push_back(std::move(f));
+      r.push_back(rel);
+      if (params.mirror) {
+        x.push_back(std::move(m));
+        r.push_back(wrap_deg(-rel));
+      }
+    }
+    if (progress) progress(i + 1, frame_count);
+  }
+  const std::size_t group = params.mirror ? 2 : 1;
+  if (x.size() / group < kMinTrainingBoxes)
+    throw InvalidParams("HogRegressor::train: " + std::to_string(x.size() / group) +
+                        " usable boxes, at least " + std::to_string(kMinTrainingBoxes) + " needed");
+  // Evenly spread boxes (with their mirrors) up to max_samples.
+  const std::size_t boxes = x.size() / group, keep = std::min(boxes, params.max_samples / group);
+  std::vector<std::vector<float>> xs;
+  std::vector<double> rs;
+  for (std::size_t b = 0; b < keep; ++b) {
+    const std::size_t at = (b * boxes / keep) * group;
+    for (std::size_t g = 0; g < group; ++g) {
+      xs.push_back(std::move(x[at + g]));
+      rs.push_back(r[at + g]);
+    }
+  }
+  x.clear();
+
+  if (progress) progress(frame_count, frame_count);
+  const Projection projection = fit_projection(xs, params.components);
+  std::vector<std::vector<float>> zs;
+  for (const auto& v : xs) {
+    const Eigen::VectorXf z = projection.apply(v);
+    zs.emplace_back(z.data(), z.data() + z.size());
+  }
+  xs.clear();
+
+  svm_parameter param{};
+  param.svm_type = EPSILON_SVR;
+  param.kernel_type = RBF;
+  param.gamma = params.gamma_scale / static_cast<double>(extractor.size());
+  param.C = params.svm_c;
+  param.p = params.svr_epsilon;
+  param.eps = 1e-3;
+  param.cache_size = 500;
+  param.shrinking = 1;
+  std::vector<svm_node> nodes;
+  std::vector<svm_node*> rows;
+  std::vector<double> y(zs.size());
+  const svm_problem problem = make_problem(zs, nodes, rows, y);
+  std::string text[2];
+  for (int k = 0; k < 2; ++k) {
+    for (std::size_t i = 0; i < zs.size(); ++i)
+      y[i] = k == 0 ? std::sin(deg2rad(rs[i])) : std::cos(deg2rad(rs[i]));
+    text[k] = detail::svm_model_text(*detail::svm_train_checked(problem, param), "trained model");
+  }
+  return std::make_unique<HogRegressorImpl>(params, projection, std::move(text[0]),
+                                            std::move(text[1]), "trained model");
+}
+
+std::unique_ptr<HogRegressor> HogRegressor::load(const std::string& path,
+                                                 const HogRegressorParams& uncertainty) {
+  ModelFileReader rd(path, kMagic, "an orient HOG orientation model", kFormatVersion);
+  HogRegressorParams p = uncertainty;
+  HogDepthLayout& l = p.layout;
+  rd.values("window", l.window_width_px, l.window_height_px);
+  rd.values("cell", l.cell_px);
+  rd.values("block", l.block_px);
+  rd.values("stride", l.block_stride_px);
+  rd.values("bins", l.bins);
+  rd.values("depth_gain_per_m", l.depth_gain_per_m);
+  rd.values("background_margin_m", l.background_margin_m);
+  rd.values("reference_region", l.reference_left_rel, l.reference_right_rel, l.reference_top_rel,
+            l.reference_bottom_rel);
+  rd.values("coarse", p.coarse_cols, p.coarse_rows);
+  rd.values("coarse_range_m", p.coarse_range_m);
+  std::size_t features = 0;
+  rd.values("features", features);
+  rd.values("components", p.components);
+  std::string target;
+  rd.values("target", target);
+  try {
+    p.validate();
+  } catch (const InvalidParams& e) {
+    rd.fail(std::string("feature layout: ") + e.what());
+  }
+  if (target != "sin_cos_of_ray_relative_angle") rd.fail("unknown target '" + target + "'");
+  if (features != raw_feature_count(p))
+    rd.fail("header says " + std::to_string(features) + " features, the layout gives " +
+            std::to_string(raw_feature_count(p)));
+  const Projection projection = Projection::parse(rd.section("projection"), features,
+                                                  static_cast<std::size_t>(p.components), rd);
+  std::string sin_text(rd.section("libsvm-sin")), cos_text(rd.section("libsvm-cos"));
+  rd.finish();
+  return std::make_unique<HogRegressorImpl>(p, projection, std::move(sin_text), std::move(cos_text),
+                                            path);
+}
+
+}  // namespace orient

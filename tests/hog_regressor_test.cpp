@@ -1,0 +1,294 @@
+#include "orient/hog_regressor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "orient/angles.hpp"
+#include "orient/error.hpp"
+#include "orient/sim/scenario.hpp"
+#include "support/temp_dir.hpp"
+
+namespace orient {
+namespace {
+
+using test_support::TempDir;
+
+// Rendered frames with one labelled person each (boxes and angles from the simulator).
+struct Sample {
+  DepthFrame frame;
+  Camera camera;
+  Box box;
+  double alpha_deg = 0.0;
+  double x_m = 0.0;  ///< lateral position in G
+};
+
+std::vector<Sample> render(const std::string& scenario, std::uint64_t seed, int frames,
+                           int step = 1) {
+  sim::ScenarioParams p;
+  p.name = scenario;
+  p.seed = seed;
+  p.frames = frames;
+  const auto sc = sim::Scenario::create(p);
+  std::vector<Sample> out;
+  for (int i = 0; i < frames; i += step) {
+    sim::SimFrame f = sc->render(i);
+    const PersonLabel& l = f.label.persons.at(0);
+    out.push_back({f.frame, sc->camera(), *l.bbox, *l.orientation_deg, l.position_m->x()});
+  }
+  return out;
+}
+
+// One small model for the whole suite: the 288 frames of one static protocol (other subjects and
+// rooms than the test sets'), people on the optical axis only.
+class HogRegressorTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::vector<Sample> train = render("static", 101, 288);
+    model_ = HogRegressor::train({}, train.size(), [&](std::size_t i) {
+               OrientationTrainingFrame t;
+               t.frame = train[i].frame;
+               t.camera = train[i].camera;
+               t.boxes = {train[i].box};
+               t.orientations_deg = {train[i].alpha_deg};
+               return t;
+             }).release();
+  }
+  static void TearDownTestSuite() {
+    delete model_;
+    model_ = nullptr;
+  }
+  static const HogRegressor& model() { return *model_; }
+
+ private:
+  static HogRegressor* model_;
+};
+HogRegressor* HogRegressorTest::model_ = nullptr;
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+TEST_F(HogRegressorTest, ReachesTheAccuracyOfASmallModelOnUnseenSubjects) {
+  // Static protocol frames of other subjects and rooms: every 3rd of 144 (12 classes x 4
+  // distances x 3 subjects).
+  double sum = 0.0;
+  int n = 0, correct = 0;
+  for (const Sample& s : render("static", 21, 144, 3)) {
+    const auto e = model().estimate(s.frame, s.camera, s.box);
+    ASSERT_TRUE(e);
+    EXPECT_FALSE(e->truncated);
+    sum += abs_diff_deg(e->orientation_deg, s.alpha_deg);
+    correct += orientation_class(e->orientation_deg) == orientation_class(s.alpha_deg);
+    ++n;
+  }
+  // Measured: 18 degrees, 75 % (the shipped model, trained on 2000 frames of `train`, does much
+  // better: docs/orientation-regressor.md).
+  EXPECT_LT(sum / n, 30.0) << "MAAE";
+  EXPECT_GE(static_cast<double>(correct) / n, 0.65) << "12-class accuracy";
+}
+
+TEST(HogRegressorShipped, OffAxisPeopleAreNotBiasedByTheirBearing) {
+  // The shipped model (trained on the simulator's `train` set), on unseen subjects. Left and
+  // right of the image the mean signed error stays small and does not take the sign of the
+  // bearing (the ray's angle is 10-35 degrees there): without the ray correction the two sides'
+  // errors would differ by about twice the mean bearing.
+  const auto model =
+      HogRegressor::load(std::string(ORIENT_SOURCE_DIR) + "/models/orientation.model");
+  double left = 0.0, right = 0.0;
+  int nl = 0, nr = 0;
+  for (const Sample& s : render("continuous", 22, 288, 2)) {
+    if (std::abs(s.x_m) < 0.5) continue;
+    const auto e = model->estimate(s.frame, s.camera, s.box);
+    ASSERT_TRUE(e);
+    const double d = diff_deg(e->orientation_deg, s.alpha_deg);
+    if (std::abs(d) > 45.0) continue;  // a front/back confusion is not a bias
+    (s.x_m < 0 ? left : right) += d;
+    ++(s.x_m < 0 ? nl : nr);
+  }
+  ASSERT_GE(nl, 5);
+  ASSERT_GE(nr, 5);
+  // Measured: -0.0 and -0.2 degrees.
+  EXPECT_LT(std::abs(left / nl), 3.0);
+  EXPECT_LT(std::abs(right / nr), 3.0);
+  EXPECT_LT(std::abs(right / nr - left / nl), 4.0);
+}
+
+TEST_F(HogRegressorTest, BackToTheCameraIsFoundOnBothSidesOfTheWrap) {
+  // Class 180: the truth sits at +-180 and the estimates land on either side of the wrap.
+  int n = 0;
+  for (const Sample& s : render("static", 21, 48)) {
+    if (orientation_class(s.alpha_deg) != 11) continue;
+    const auto e = model().estimate(s.frame, s.camera, s.box);
+    ASSERT_TRUE(e);
+    EXPECT_GT(e->orientation_deg, -180.0);
+    EXPECT_LE(e->orientation_deg, 180.0);
+    EXPECT_LT(abs_diff_deg(e->orientation_deg, s.alpha_deg), 30.0)
+        << "truth " << s.alpha_deg << " estimate " << e->orientation_deg;
+    ++n;
+  }
+  EXPECT_EQ(n, 4);
+}
+
+TEST_F(HogRegressorTest, AMirroredFrameGivesTheMirroredAngle) {
+  // The default camera's principal point is the image centre, so mirroring the frame mirrors
+  // the rays: alpha -> -alpha.
+  int n = 0;
+  double sum = 0.0;
+  for (const Sample& s : render("continuous", 23, 40, 4)) {
+    DepthFrame m = s.frame;
+    m.depth = cv::Mat();  // not into the shared buffer
+    cv::flip(s.frame.depth, m.depth, 1);
+    const Box mb{s.camera.pinhole.width - s.box.right(), s.box.y, s.box.w, s.box.h};
+    const auto a = model().estimate(s.frame, s.camera, s.box);
+    const auto b = model().estimate(m, s.camera, mb);
+    ASSERT_TRUE(a && b);
+    sum += abs_diff_deg(a->orientation_deg, -b->orientation_deg);
+    ++n;
+  }
+  EXPECT_LT(sum / n, 25.0);  // measured 12
+}
+
+TEST_F(HogRegressorTest, ABoxAtTheImageBorderWidensTheUncertainty) {
+  // The same model without widening, to compare with.
+  TempDir dir;
+  model().save(dir.file("m.model"));
+  HogRegressorParams plain;
+  plain.truncated_std_factor = 1.0;
+  plain.truncated_min_std_deg = 0.0;
+  const auto unwidened = HogRegressor::load(dir.file("m.model"), plain);
+
+  const Sample s = render("static", 21, 6).back();  // facing the camera at 1.5 m
+  const auto inside = model().estimate(s.frame, s.camera, s.box);
+  ASSERT_TRUE(inside);
+  EXPECT_FALSE(inside->truncated);
+  EXPECT_EQ(inside->std_deg, unwidened->estimate(s.frame, s.camera, s.box)->std_deg);
+  // Shift the picture so the person's left part leaves the image; the clipped box touches the
+  // left border.
+  const int shift = static_cast<int>(s.box.x + 0.3 * s.box.w);
+  DepthFrame cut = s.frame;
+  cut.depth = cv::Mat(s.frame.depth.size(), s.frame.depth.type(), cv::Scalar(0));  // new buffer
+  s.frame.depth.colRange(shift, s.frame.depth.cols)
+      .copyTo(cut.depth.colRange(0, cut.depth.cols - shift));
+  const Box box{0.0, s.box.y, s.box.right() - shift, s.box.h};
+  const auto e = model().estimate(cut, s.camera, box);
+  const auto u = unwidened->estimate(cut, s.camera, box);
+  ASSERT_TRUE(e && u);
+  EXPECT_TRUE(e->truncated);
+  EXPECT_EQ(e->orientation_deg, u->orientation_deg);
+  EXPECT_DOUBLE_EQ(e->std_deg, std::min(180.0, std::max(30.0, 3.0 * u->std_deg)));
+  EXPECT_GE(e->std_deg, 30.0);
+}
+
+TEST_F(HogRegressorTest, SavesAndLoadsTheSameModel) {
+  TempDir dir;
+  model().save(dir.file("a.model"));
+  const auto loaded = HogRegressor::load(dir.file("a.model"));
+  EXPECT_EQ(loaded->support_vectors(), model().support_vectors());
+  EXPECT_EQ(loaded->feature_count(), model().feature_count());
+  EXPECT_EQ(loaded->params().layout, model().params().layout);
+  loaded->save(dir.file("b.model"));
+  EXPECT_EQ(read_file(dir.file("a.model")), read_file(dir.file("b.model")));
+  for (const Sample& s : render("continuous", 24, 8, 2)) {
+    const auto a = model().estimate(s.frame, s.camera, s.box);
+    const auto b = loaded->estimate(s.frame, s.camera, s.box);
+    ASSERT_TRUE(a && b);
+    EXPECT_EQ(a->orientation_deg, b->orientation_deg);
+    EXPECT_EQ(a->std_deg, b->std_deg);
+  }
+}
+
+TEST_F(HogRegressorTest, RefusesBadModelFiles) {
+  TempDir dir;
+  const std::string good = dir.file("good.model");
+  model().save(good);
+  const std::string text = read_file(good);
+  auto expect_refused = [&](const std::string& name, const std::string& content,
+                            const std::string& reason) {
+    const std::string path = dir.file(name);
+    write_file(path, content);
+    try {
+      HogRegressor::load(path);
+      ADD_FAILURE() << name << " was accepted";
+    } catch (const BadInput& e) {
+      EXPECT_EQ(e.file(), path);
+      EXPECT_NE(e.reason().find(reason), std::string::npos) << name << ": " << e.reason();
+    }
+  };
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return t.replace(at, from.size(), to);
+  };
+  expect_refused("magic.model", replaced("orient-orientation-hog", "orient-detector"),
+                 "not an orient HOG orientation model");
+  expect_refused("version.model", replaced("version 1", "version 2"), "version");
+  expect_refused("layout.model", replaced("coarse 12 12", "coarse 4 4"), "features");
+  expect_refused("params.model", replaced("cell 8", "cell 7"), "layout");
+  expect_refused("truncated.model", text.substr(0, text.size() / 2), "");
+  std::string corrupt = text;
+  corrupt[corrupt.size() - 100] = corrupt[corrupt.size() - 100] == '1' ? '2' : '1';
+  expect_refused("corrupt.model", corrupt, "");
+  EXPECT_THROW(HogRegressor::load(dir.file("missing.model")), BadInput);
+}
+
+TEST_F(HogRegressorTest, NoDepthIsNoEstimateAndAWrongSizeIsBadInput) {
+  const Sample s = render("static", 21, 1).front();
+  DepthFrame empty = s.frame;
+  empty.depth = cv::Mat(s.frame.depth.size(), s.frame.depth.type(), cv::Scalar(0));
+  EXPECT_FALSE(model().estimate(empty, s.camera, s.box));
+  EXPECT_FALSE(model().estimate(s.frame, s.camera, Box{-500, -500, 100, 150}));
+  DepthFrame small = s.frame;
+  small.depth = cv::Mat::zeros(240, 320, s.frame.depth.type());
+  EXPECT_THROW(model().estimate(small, s.camera, s.box), BadInput);
+  EXPECT_EQ(model().name(), "hog-svr");
+}
+
+TEST(HogRegressorParams, ValidateNamesTheField) {
+  HogRegressorParams p;
+  EXPECT_NO_THROW(p.validate());
+  p.coarse_cols = 0;
+  EXPECT_THROW(
+      {
+        try {
+          p.validate();
+        } catch (const InvalidParams& e) {
+          EXPECT_NE(std::string(e.what()).find("coarse_cols"), std::string::npos);
+          throw;
+        }
+      },
+      InvalidParams);
+  p = {};
+  p.layout.cell_px = 7;
+  EXPECT_THROW(p.validate(), InvalidParams);
+  p = {};
+  p.truncated_std_factor = 0.5;
+  EXPECT_THROW(p.validate(), InvalidParams);
+}
+
+TEST(HogRegressorTrain, RefusesTooFewBoxes) {
+  const std::vector<Sample> few = render("continuous", 101, 3);
+  EXPECT_THROW(HogRegressor::train({}, few.size(),
+                                   [&](std::size_t i) {
+                                     OrientationTrainingFrame t;
+                                     t.frame = few[i].frame;
+                                     t.camera = few[i].camera;
+                                     t.boxes = {few[i].box};
+                                     t.orientations_deg = {few[i].alpha_deg};
+                                     return t;
+                                   }),
+               InvalidParams);
+}
+
+}  // namespace
+}  // namespace orient
