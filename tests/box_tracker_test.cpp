@@ -139,6 +139,8 @@ TEST(BoxTracker, APersonWhoJumpsIsReportedOnceNotTwice) {
   EXPECT_TRUE(after[0].confirmed);
   EXPECT_NEAR(after[0].depth_m, 2.6, 1e-9);
   EXPECT_EQ(after[0].misses, 0);
+  EXPECT_EQ(after[0].detection, 0);
+  EXPECT_EQ(tracker->update({}, (k + 1) * kDt).at(0).detection, -1) << "coasting";
 }
 
 TEST(BoxTracker, TwoCrossingPeopleKeepTheirIds) {

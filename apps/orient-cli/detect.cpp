@@ -114,7 +114,8 @@ void register_pipeline_run(CLI::App& app, const GlobalOptions& g, const std::str
   cmd->add_option("--video", o->video, "Also write the overlays as a video (MJPG .avi)");
   add_pipeline_options(*cmd, o->pipeline, orientation);
   cmd->callback([o, &g, name, orientation] {
-    auto source = open_depth_source(o->dir);
+    // Colour frames only feed the face cue.
+    auto source = open_depth_source(o->dir, orientation && o->pipeline.face_cue);
     const Camera& camera = source->camera();
     const auto pipeline = make_pipeline(o->pipeline, camera, orientation);
     ResultWriter writer(o->out);

@@ -59,7 +59,7 @@ void write_png(const fs::path& path, const cv::Mat& image) {
 EvalReport evaluate_folder(const std::string& dir, PipelineOptions& options,
                            const std::string& plots_dir, const GlobalOptions& g,
                            const EvalFrameCallback& on_frame) {
-  auto source = open_depth_source(dir);
+  auto source = open_depth_source(dir, options.face_cue);  // colour feeds the face cue
   const DepthSourceInfo& info = source->info();
   if (info.labels_path.empty()) throw BadInput(dir, "has no labels.jsonl to evaluate against");
   const std::map<std::int64_t, FrameLabel> labels = read_labels(info.labels_path);

@@ -91,6 +91,9 @@ struct Track {
   int age = 0;                    ///< frames since the track started
   int hits = 0;                   ///< frames with a detection
   int misses = 0;                 ///< consecutive frames without one
+  /// Index into this update's detections of the one that updated (or restarted) the track;
+  /// -1 when it coasted. The detection's box is this frame's own view of the person.
+  int detection = -1;
   double last_detection_s = 0.0;  ///< timestamp of its latest detection
   bool confirmed = false;
   bool target = false;  ///< the largest confirmed box (the nearest person) of this frame

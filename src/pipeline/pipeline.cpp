@@ -78,18 +78,27 @@ class PipelineImpl final : public Pipeline {
     out.speed_mps = t.velocity_mps.head<2>().norm();
     if (!filter) return out;
     std::optional<OrientationEstimate> measured;
-    if (t.misses == 0) measured = regressor_->estimate(frame, camera_, t.box);
+    // The regressor looks at this frame's detection, not the filtered box: the filter lags a
+    // person who moves or turns, and a crop off the body reads the wrong way. A coasting track
+    // has nothing new to look at.
+    if (t.detection >= 0) {
+      const Box& seen = step.detections[static_cast<std::size_t>(t.detection)].box;
+      measured = regressor_->estimate(frame, camera_, seen);
+    }
     if (measured && face_ && std::abs(measured->orientation_deg) > 90.0) {
       // Depth alone confuses facing the camera with facing away; a face settles it.
-      const std::optional<bool> facing = face_->facing_camera(frame, t.box);
+      const std::optional<bool> facing =
+          face_->facing_camera(frame, step.detections[static_cast<std::size_t>(t.detection)].box);
       if (facing && *facing) {
         measured->orientation_deg = wrap_deg(measured->orientation_deg + 180.0);
         step.face_flipped.push_back(t.id);
       }
     }
+    // The walking direction from the track's positions over 0.2 s (000 Eqs. 5-6), not from the
+    // box filter's rates: those under-read the depth rate of a person walking diagonally away
+    // (walk-diamond: theta 16 deg off on average, fused MAAE 13.4 deg; from positions 10.7).
     const OrientationState s =
-        filter->update(frame.timestamp_s, measured, t.position_m.head<2>(),
-                      Eigen::Vector2d(t.velocity_mps.head<2>()));
+        filter->update(frame.timestamp_s, measured, t.position_m.head<2>(), std::nullopt);
     out.orientation_deg = s.orientation_deg;
     out.orientation_std_deg = s.std_deg;
     out.measured_orientation_deg = s.measured_orientation_deg;

@@ -60,6 +60,7 @@ class BoxTrackerImpl final : public BoxTracker {
     for (std::size_t i = 0; i < tracks_.size(); ++i) {
       Internal& t = tracks_[i];
       ++t.track.age;
+      t.track.detection = match[i];
       if (match[i] >= 0) {
         t.kf.update(z[static_cast<std::size_t>(match[i])]);
         used[static_cast<std::size_t>(match[i])] = true;
@@ -92,10 +93,14 @@ class BoxTrackerImpl final : public BoxTracker {
       ++restarted.track.hits;
       restarted.track.misses = 0;
       restarted.track.last_detection_s = timestamp_s;
+      restarted.track.detection = best;
       t = std::move(restarted);
     }
     for (std::size_t j = 0; j < detections.size(); ++j)
-      if (!used[j]) kept.push_back(start(detections[j], timestamp_s));
+      if (!used[j]) {
+        kept.push_back(start(detections[j], timestamp_s));
+        kept.back().track.detection = static_cast<int>(j);
+      }
     tracks_ = std::move(kept);
 
     publish();
