@@ -126,10 +126,15 @@ struct ScenarioFrames {
 
 const std::string kModels = std::string(ORIENT_SOURCE_DIR) + "/models/";
 
-void detect_and_track_scenario(benchmark::State& state, const std::string& name) {
+// Detector + tracker, or (orientation) the whole pipeline with the shipped regressor and the
+// orientation trackers (no face cue: these frames have no colour).
+void pipeline_on_scenario(benchmark::State& state, const std::string& name, bool orientation) {
   const ScenarioFrames& s = ScenarioFrames::get(name);
-  const auto pipeline =
-      Pipeline::create({}, s.camera, DetectorModel::load(kModels + "detector.model"), nullptr);
+  PipelineParams params;
+  params.use_face_cue = false;
+  const auto pipeline = Pipeline::create(
+      params, s.camera, DetectorModel::load(kModels + "detector.model"),
+      orientation ? load_orientation_model(kModels + "orientation.model") : nullptr);
   std::size_t i = 0, persons = 0;
   for (auto _ : state) {
     const DepthFrame& f = s.frames[i++ % s.frames.size()];
@@ -138,11 +143,17 @@ void detect_and_track_scenario(benchmark::State& state, const std::string& name)
   state.counters["persons/frame"] =
       static_cast<double>(persons) / static_cast<double>(state.iterations());
 }
-BENCHMARK_CAPTURE(detect_and_track_scenario, walk_square, std::string("walk-square"))
+BENCHMARK_CAPTURE(pipeline_on_scenario, detect_track_walk_square, std::string("walk-square"), false)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(detect_and_track_scenario, multi_person, std::string("multi-person"))
+BENCHMARK_CAPTURE(pipeline_on_scenario, detect_track_multi_person, std::string("multi-person"),
+                  false)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(detect_and_track_scenario, negatives, std::string("negatives"))
+BENCHMARK_CAPTURE(pipeline_on_scenario, detect_track_negatives, std::string("negatives"), false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(pipeline_on_scenario, whole_pipeline_walk_square, std::string("walk-square"), true)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(pipeline_on_scenario, whole_pipeline_multi_person, std::string("multi-person"),
+                  true)
     ->Unit(benchmark::kMillisecond);
 
 // The peer: OpenCV's HOG people detector (64x128 window, 1.05 pyramid) on the same frame's
