@@ -253,7 +253,7 @@ TEST(OrientationTracker, ASingleFlippedMeasurementIsRejected) {
   EXPECT_TRUE(s.measurement_rejected);
   EXPECT_FALSE(s.restarted);
   EXPECT_EQ(*s.measured_orientation_deg, -150.0);
-  EXPECT_LT(abs_diff_deg(*s.orientation_deg, *before.orientation_deg), 1.0);
+  EXPECT_LT(abs_diff_deg(*s.orientation_deg, *before.orientation_deg), 3.0) << "a predict, not a yank";
   EXPECT_GT(*s.std_deg, *before.std_deg) << "a rejected measurement is a predict only";
   const OrientationState next = tracker->update(61 * kDt, measured(30.0), kSpot, Vector2d::Zero());
   EXPECT_FALSE(next.measurement_rejected);

@@ -32,7 +32,7 @@ struct OrientationTrackerParams {
   /// Spectral density of the white angular acceleration driving alpha_rate (constant-velocity
   /// model, orient::constant_velocity_Q), (deg/s)^2 per second: larger follows turns sooner,
   /// smaller smooths more (docs/orientation-tracking.md has the sweep this default comes from).
-  double rate_noise = 5000.0;
+  double rate_noise = 60000.0;
   /// alpha_rate's standard deviation when the filter starts (or restarts), deg/s.
   double initial_rate_std_deg_s = 60.0;
   /// The regressor's std_deg is used as its measurement noise, but never below this, degrees
@@ -45,7 +45,7 @@ struct OrientationTrackerParams {
   double gate_sigma = 3.0;
   /// ... but a measurement within this of the prediction is never an outlier, degrees: a person
   /// turning at a corner turns faster than the rate model expects, and a flip is ~180 off.
-  double accept_within_deg = 60.0;
+  double accept_within_deg = 90.0;
   /// Recovery from a wrong state (a flip taken for real, a turn faster than the gate): after
   /// recovery_measurements consecutive rejected measurements that agree with each other (each
   /// within recovery_spread_deg of the latest), the filter restarts at the latest one; after
