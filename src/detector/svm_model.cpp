@@ -92,32 +92,15 @@ void DetectorModel::save(const std::string& path) const {
   m.label = labels;
   m.nSV = counts;
 
-  ModelFileWriter(kMagic, kFormatVersion)
-      .header("window", layout_.window_width_px, layout_.window_height_px)
-      .header("cell", layout_.cell_px)
-      .header("block", layout_.block_px)
-      .header("stride", layout_.block_stride_px)
-      .header("bins", layout_.bins)
-      .header("depth_gain_per_m", layout_.depth_gain_per_m)
-      .header("background_margin_m", layout_.background_margin_m)
-      .header("reference_region", layout_.reference_left_rel, layout_.reference_right_rel,
-              layout_.reference_top_rel, layout_.reference_bottom_rel)
-      .section("libsvm", detail::svm_model_text(m, path))
-      .save(path);
+  ModelFileWriter w(kMagic, kFormatVersion);
+  detail::write_layout(w, layout_);
+  w.section("libsvm", detail::svm_model_text(m, path)).save(path);
 }
 
 DetectorModel DetectorModel::load(const std::string& path) {
   ModelFileReader r(path, kMagic, "an orient detector model", kFormatVersion);
   HogDepthLayout layout;
-  r.values("window", layout.window_width_px, layout.window_height_px);
-  r.values("cell", layout.cell_px);
-  r.values("block", layout.block_px);
-  r.values("stride", layout.block_stride_px);
-  r.values("bins", layout.bins);
-  r.values("depth_gain_per_m", layout.depth_gain_per_m);
-  r.values("background_margin_m", layout.background_margin_m);
-  r.values("reference_region", layout.reference_left_rel, layout.reference_right_rel,
-           layout.reference_top_rel, layout.reference_bottom_rel);
+  detail::read_layout(r, layout);
   try {
     layout.validate();
   } catch (const InvalidParams& e) {
@@ -135,6 +118,30 @@ DetectorModel DetectorModel::load(const std::string& path) {
 }
 
 namespace detail {
+
+void write_layout(ModelFileWriter& w, const HogDepthLayout& l) {
+  w.header("window", l.window_width_px, l.window_height_px)
+      .header("cell", l.cell_px)
+      .header("block", l.block_px)
+      .header("stride", l.block_stride_px)
+      .header("bins", l.bins)
+      .header("depth_gain_per_m", l.depth_gain_per_m)
+      .header("background_margin_m", l.background_margin_m)
+      .header("reference_region", l.reference_left_rel, l.reference_right_rel,
+              l.reference_top_rel, l.reference_bottom_rel);
+}
+
+void read_layout(ModelFileReader& r, HogDepthLayout& l) {
+  r.values("window", l.window_width_px, l.window_height_px);
+  r.values("cell", l.cell_px);
+  r.values("block", l.block_px);
+  r.values("stride", l.block_stride_px);
+  r.values("bins", l.bins);
+  r.values("depth_gain_per_m", l.depth_gain_per_m);
+  r.values("background_margin_m", l.background_margin_m);
+  r.values("reference_region", l.reference_left_rel, l.reference_right_rel, l.reference_top_rel,
+           l.reference_bottom_rel);
+}
 
 LinearSvm train_linear_svm(const std::vector<std::vector<float>>& features,
                            const std::vector<int>& labels, const SvmOptions& options) {

@@ -3,7 +3,20 @@
 
 #include <vector>
 
+namespace orient {
+struct HogDepthLayout;
+}
+
 namespace orient::detail {
+
+class ModelFileWriter;
+class ModelFileReader;
+
+/// The header lines of a HogDepthLayout (window, cell, block, stride, bins, depth gain,
+/// background margin, reference region), written and read in that order by every model that
+/// is built on one; read_layout leaves validation to the caller.
+void write_layout(ModelFileWriter& w, const HogDepthLayout& layout);
+void read_layout(ModelFileReader& r, HogDepthLayout& layout);
 
 /// The options the trainer exposes (the 000 document's Table 2: C-SVC, linear, C = 1).
 struct SvmOptions {

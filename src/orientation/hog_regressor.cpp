@@ -21,6 +21,7 @@
 #include "../core/model_file.hpp"
 #include "../detector/depth_window.hpp"
 #include "../detector/hog_features.hpp"
+#include "../detector/svm_model.hpp"
 #include "orient/angles.hpp"
 #include "orient/error.hpp"
 
@@ -266,18 +267,9 @@ class HogRegressorImpl final : public HogRegressor {
   std::string name() const override { return "hog-svr"; }
 
   void save(const std::string& path) const override {
-    const HogDepthLayout& l = params_.layout;
-    ModelFileWriter(kMagic, kFormatVersion)
-        .header("window", l.window_width_px, l.window_height_px)
-        .header("cell", l.cell_px)
-        .header("block", l.block_px)
-        .header("stride", l.block_stride_px)
-        .header("bins", l.bins)
-        .header("depth_gain_per_m", l.depth_gain_per_m)
-        .header("background_margin_m", l.background_margin_m)
-        .header("reference_region", l.reference_left_rel, l.reference_right_rel,
-                l.reference_top_rel, l.reference_bottom_rel)
-        .header("coarse", params_.coarse_cols, params_.coarse_rows)
+    ModelFileWriter w(kMagic, kFormatVersion);
+    detail::write_layout(w, params_.layout);
+    w.header("coarse", params_.coarse_cols, params_.coarse_rows)
         .header("coarse_range_m", params_.coarse_range_m)
         .header("features", extractor_.size())
         .header("components", params_.components)
@@ -520,16 +512,7 @@ std::unique_ptr<HogRegressor> HogRegressor::load(const std::string& path,
                                                  const HogRegressorParams& uncertainty) {
   ModelFileReader rd(path, kMagic, "an orient HOG orientation model", kFormatVersion);
   HogRegressorParams p = uncertainty;
-  HogDepthLayout& l = p.layout;
-  rd.values("window", l.window_width_px, l.window_height_px);
-  rd.values("cell", l.cell_px);
-  rd.values("block", l.block_px);
-  rd.values("stride", l.block_stride_px);
-  rd.values("bins", l.bins);
-  rd.values("depth_gain_per_m", l.depth_gain_per_m);
-  rd.values("background_margin_m", l.background_margin_m);
-  rd.values("reference_region", l.reference_left_rel, l.reference_right_rel, l.reference_top_rel,
-            l.reference_bottom_rel);
+  detail::read_layout(rd, p.layout);
   rd.values("coarse", p.coarse_cols, p.coarse_rows);
   rd.values("coarse_range_m", p.coarse_range_m);
   std::size_t features = 0;
