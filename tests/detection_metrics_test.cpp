@@ -95,6 +95,21 @@ TEST(DetectionEvaluator, CountsAndRates) {
   EXPECT_EQ(m.id_switches, 0u);
 }
 
+TEST(DetectionEvaluator, BoxQualityAndFalsePositivesOnAPerson) {
+  DetectionEvaluator ev;
+  // A match at IoU 0.8, a box at IoU 1/3 on the second person (a false positive on a person and
+  // a miss), and one far from anybody.
+  ev.add_frame({truth(1, {0, 0, 10, 10}), truth(2, {100, 0, 10, 10})},
+               {estimate({0, 0, 10, 8}, 1.0), estimate({105, 0, 10, 10}, 0.9),
+                estimate({300, 300, 10, 10}, 0.8)});
+  const DetectionMetrics m = ev.metrics();
+  EXPECT_EQ(m.true_positives, 1u);
+  EXPECT_EQ(m.false_positives, 2u);
+  EXPECT_EQ(m.mislocalised, 1u);
+  EXPECT_NEAR(m.mean_iou, 0.8, 1e-12);
+  EXPECT_EQ(DetectionEvaluator().metrics().mean_iou, 0.0);
+}
+
 TEST(DetectionEvaluator, IgnoredTruthsCountNeitherWay) {
   DetectionEvaluator ev;
   EvalTruth far = truth(1, {0, 0, 10, 20});

@@ -36,6 +36,8 @@ nlohmann::json metrics_json(const DetectionMetrics& m, bool with_ap) {
       {"true_positives", m.true_positives},
       {"false_positives", m.false_positives},
       {"false_negatives", m.false_negatives},
+      {"mislocalised", m.mislocalised},
+      {"mean_iou", m.mean_iou},
       {"recall", m.recall},
       {"precision", m.precision},
       {"false_positives_per_100_frames", m.false_positives_per_100_frames},
@@ -57,8 +59,9 @@ void print_metrics(const std::string& title, const DetectionMetrics& m, bool wit
             << fmt::format("  precision:       {:.2f} % ({} of {} estimates)\n",
                            100.0 * m.precision, m.true_positives, m.estimates);
   if (with_ap) std::cout << fmt::format("  AP@0.5:          {:.4f}\n", m.average_precision);
-  std::cout << fmt::format("  FP / 100 frames: {:.2f} ({} false positives)\n",
-                           m.false_positives_per_100_frames, m.false_positives);
+  std::cout << fmt::format("  FP / 100 frames: {:.2f} ({} false positives, {} of them on a person)\n",
+                           m.false_positives_per_100_frames, m.false_positives, m.mislocalised)
+            << fmt::format("  mean IoU:        {:.3f} (true positives)\n", m.mean_iou);
   if (m.position_pairs > 0)
     std::cout << fmt::format(
         "  position error:  mean {:.1f} cm, max {:.1f} cm (floor x, y; {} matches)\n",

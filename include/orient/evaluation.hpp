@@ -76,6 +76,10 @@ struct DetectionMetrics {
   std::size_t true_positives = 0;
   std::size_t false_positives = 0;
   std::size_t false_negatives = 0;
+  /// False positives that overlap a ground-truth person (IoU >= 0.1, in scope or not): a box
+  /// placed or sized badly on somebody, rather than a detection where nobody is.
+  std::size_t mislocalised = 0;
+  double mean_iou = 0.0;           ///< over the true positives matched by box
   double recall = 0.0;             ///< TP / truths (0 without truths)
   double precision = 0.0;          ///< TP / estimates (1 without estimates)
   double average_precision = 0.0;  ///< all-point AP over estimate scores
@@ -102,6 +106,8 @@ class DetectionEvaluator {
   MatchParams params_;
   DetectionMetrics m_;
   double position_error_sum_m_ = 0.0;
+  double iou_sum_ = 0.0;
+  std::size_t iou_pairs_ = 0;
   std::vector<std::pair<double, bool>> hits_;
   std::map<int, int> last_track_of_truth_;
 };

@@ -37,6 +37,8 @@ void MatchParams::validate() const {
 
 namespace {
 
+constexpr double kMislocalisedIou = 0.1;
+
 double floor_distance_m(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::hypot(a.x() - b.x(), a.y() - b.y());
 }
@@ -123,10 +125,17 @@ std::vector<std::pair<std::size_t, std::size_t>> DetectionEvaluator::add_frame(
     hits_.emplace_back(estimates[e].score, t >= 0);
     if (t < 0) {
       ++m_.false_positives;
+      m_.mislocalised += std::any_of(truths.begin(), truths.end(), [&](const EvalTruth& u) {
+        return u.box && iou(*u.box, estimates[e].box) >= kMislocalisedIou;
+      });
       continue;
     }
     ++m_.true_positives;
     const EvalTruth& truth = truths[static_cast<std::size_t>(t)];
+    if (truth.box) {
+      iou_sum_ += iou(*truth.box, estimates[e].box);
+      ++iou_pairs_;
+    }
     if (truth.position_m && estimates[e].position_m) {
       const double d = floor_distance_m(*truth.position_m, *estimates[e].position_m);
       ++m_.position_pairs;
@@ -153,6 +162,7 @@ DetectionMetrics DetectionEvaluator::metrics() const {
   m.false_positives_per_100_frames =
       m.frames > 0 ? 100.0 * static_cast<double>(m.false_positives) / static_cast<double>(m.frames)
                    : 0.0;
+  m.mean_iou = iou_pairs_ > 0 ? iou_sum_ / static_cast<double>(iou_pairs_) : 0.0;
   m.mean_position_error_m =
       m.position_pairs > 0 ? position_error_sum_m_ / static_cast<double>(m.position_pairs) : 0.0;
   return m;
