@@ -85,7 +85,8 @@ void BM_TrackerUpdate(benchmark::State& state) {
     std::vector<Detection> dets;
     for (int k = 0; k < people; ++k) {
       const double x = 40.0 + 100.0 * k + 30.0 * std::sin(t);
-      dets.push_back({{x, 120.0, 70.0, 180.0}, 1.0, 2.5});
+      const Box box{x, 120.0, 70.0, 180.0};
+      dets.push_back({box, 1.0, 2.5, box});
     }
     t += 1.0 / 30.0;
     benchmark::DoNotOptimize(tracker->update(dets, t).data());

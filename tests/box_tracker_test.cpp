@@ -21,7 +21,8 @@ Detection person_at(const Camera& cam, double x, double y, double noise_px = 0.0
     return cam.pinhole.project(cam.ground.to_camera(Eigen::Vector3d(gx, y, gz)));
   };
   const Eigen::Vector2d tl = px(x - 0.275, 1.76), br = px(x + 0.275, 0.91);
-  Detection d{{tl.x() + 0.5, tl.y() + 0.5, br.x() - tl.x(), br.y() - tl.y()}, 1.0, y};
+  const Box box{tl.x() + 0.5, tl.y() + 0.5, br.x() - tl.x(), br.y() - tl.y()};
+  Detection d{box, 1.0, y, box};
   if (rng) {
     std::normal_distribution<double> n(0.0, noise_px);
     d.box.x += n(*rng);

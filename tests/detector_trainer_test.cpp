@@ -12,7 +12,7 @@ namespace {
 
 TEST(DetectorTrainer, TrainsASeparatingModelAndReportsProgress) {
   const std::vector<TrainingFrame> frames = synth::training_frames(40, 10, 7);
-  std::size_t collected = 0, trainings = 0, mined = 0;
+  std::size_t collected = 0, trainings = 0, mined = 0, boxed = 0;
   TrainingProgress last;
   const auto t0 = std::chrono::steady_clock::now();
   const TrainingResult r =
@@ -20,7 +20,8 @@ TEST(DetectorTrainer, TrainsASeparatingModelAndReportsProgress) {
         collected += p.stage == TrainingProgress::Stage::collecting;
         trainings += p.stage == TrainingProgress::Stage::training;
         mined += p.stage == TrainingProgress::Stage::mining;
-        last = p;
+        boxed += p.stage == TrainingProgress::Stage::boxes;
+        if (p.stage != TrainingProgress::Stage::boxes) last = p;
       });
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -32,6 +33,7 @@ TEST(DetectorTrainer, TrainsASeparatingModelAndReportsProgress) {
                                 ? 0u
                                 : 1u));
   EXPECT_EQ(last.positives, r.summary.positives);
+  EXPECT_EQ(boxed, frames.size());
 
   // 40 boxes x (1 + 2 jittered) x 2 mirrored.
   EXPECT_EQ(r.summary.positives + 6 * r.summary.skipped_boxes, 240u);
@@ -82,6 +84,43 @@ TEST(DetectorTrainer, HardNegativeMiningAddsWhatTheModelGotWrong) {
   EXPECT_LT(remaining, false_alarms);
 }
 
+TEST(DetectorTrainer, TheBoxRegressionBringsBoxesCloserToTheTruth) {
+  const std::vector<TrainingFrame> frames = synth::training_frames(60, 0, 11);
+  DetectorTrainerParams p = synth::small_training_params();
+  const TrainingResult r = DetectorTrainer(p).train(frames);
+  ASSERT_FALSE(r.model.box_regression().empty());
+  EXPECT_GE(r.summary.box_samples, 40u);
+  EXPECT_GT(r.summary.box_iou_after, r.summary.box_iou_before + 0.02);
+
+  // Unseen frames: the regressed boxes overlap the truth more than the plain ones.
+  const std::vector<TrainingFrame> test = synth::training_frames(30, 0, 12);
+  const auto with = HogDepthDetector::create(p.detector, r.model);
+  const auto without = HogDepthDetector::create(
+      p.detector, DetectorModel(r.model.layout(), r.model.weights(), r.model.bias()));
+  double sum_with = 0.0, sum_without = 0.0;
+  for (const TrainingFrame& f : test) {
+    const auto best = [&](const HogDepthDetector& d) {
+      double v = 0.0;
+      for (const Detection& det : d.detect(f.frame, f.camera))
+        for (const Box& t : f.persons) v = std::max(v, iou(det.box, t));
+      return v;
+    };
+    sum_with += best(*with);
+    sum_without += best(*without);
+  }
+  EXPECT_GT(sum_with, sum_without);
+
+  // Refitting keeps the SVM; ridge 0 fits nothing.
+  const TrainingResult refit = DetectorTrainer(p).fit_box_regression(r.model, frames.size(),
+                                                                     [&](std::size_t i) {
+                                                                       return frames[i];
+                                                                     });
+  EXPECT_EQ(refit.model.weights(), r.model.weights());
+  EXPECT_EQ(refit.model.box_regression().weights, r.model.box_regression().weights);
+  p.box_regression_ridge = 0.0;
+  EXPECT_TRUE(DetectorTrainer(p).train(frames).model.box_regression().empty());
+}
+
 TEST(DetectorTrainer, TheSameSeedGivesTheSameModel) {
   const std::vector<TrainingFrame> frames = synth::training_frames(12, 4, 5);
   DetectorTrainerParams p;
@@ -104,8 +143,9 @@ TEST(DetectorTrainer, LoadsFramesOnDemandThroughTheLoader) {
     calls.push_back(i);
     return frames[i];
   });
-  // Once for collecting, once per mining round that ran, in order.
-  const std::size_t passes = 1 + r.summary.hard_negatives_per_round.size();
+  // Once for collecting, once per mining round that ran and once for the box regression, in
+  // order.
+  const std::size_t passes = 2 + r.summary.hard_negatives_per_round.size();
   ASSERT_EQ(calls.size(), passes * frames.size());
   for (std::size_t k = 0; k < calls.size(); ++k) EXPECT_EQ(calls[k], k % frames.size());
 }
@@ -137,6 +177,9 @@ TEST(DetectorTrainerParams, ValidateNamesTheField) {
   EXPECT_THROW(DetectorTrainer{p}, InvalidParams);
   p = DetectorTrainerParams{};
   p.detector.nms_iou = -1.0;
+  EXPECT_THROW(DetectorTrainer{p}, InvalidParams);
+  p = DetectorTrainerParams{};
+  p.box_regression_ridge = -1.0;
   EXPECT_THROW(DetectorTrainer{p}, InvalidParams);
 }
 

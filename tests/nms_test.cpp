@@ -5,7 +5,10 @@
 namespace orient {
 namespace {
 
-Detection det(double x, double y, double score) { return {{x, y, 40, 60}, score, 2.0}; }
+Detection det(double x, double y, double score) {
+  const Box b{x, y, 40, 60};
+  return {b, score, 2.0, b};
+}
 
 TEST(NonMaxSuppression, MergesDuplicatesIntoTheBestScoringOne) {
   const std::vector<Detection> kept =

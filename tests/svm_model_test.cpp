@@ -143,7 +143,7 @@ std::string wrap_payload(const std::string& header_file, const std::string& payl
     out += line + "\n";
     if (line == "libsvm") break;
   }
-  return out + payload;
+  return out + payload + "payload_bytes 0\npayload_fnv1a64 " + fnv_hex("") + "\nbox_regression\n";
 }
 
 TEST_F(SvmModelFile, LoadCollapsesALibsvmModelWithManySupportVectors) {
@@ -239,10 +239,10 @@ TEST_F(SvmModelFile, CorruptTruncatedWrongMagicOrVersionAreBadInput) {
   EXPECT_NE(load_error(path("magic.model")).find("not an orient detector model"),
             std::string::npos);
 
-  std::string v2 = good;
-  v2.replace(v2.find("version 1"), 9, "version 2");
-  spit(path("v2.model"), v2);
-  EXPECT_NE(load_error(path("v2.model")).find("version 2"), std::string::npos);
+  std::string v1 = good;  // before the box regression
+  v1.replace(v1.find("version 2"), 9, "version 1");
+  spit(path("v1.model"), v1);
+  EXPECT_NE(load_error(path("v1.model")).find("version 1"), std::string::npos);
 
   std::string bad_layout = good;
   bad_layout.replace(bad_layout.find("cell 8"), 6, "cell 7");
@@ -253,6 +253,58 @@ TEST_F(SvmModelFile, CorruptTruncatedWrongMagicOrVersionAreBadInput) {
   EXPECT_NE(load_error(path("extra.model")).find("trailing"), std::string::npos);
 
   EXPECT_NE(load_error(path("missing.model")).find("cannot open"), std::string::npos);
+}
+
+TEST_F(SvmModelFile, KeepsTheBoxRegressionExactlyAndChecksItsSize) {
+  const DetectorModel plain = random_model(6);
+  std::mt19937 rng(6);
+  std::normal_distribution<double> g(0.0, 0.01);
+  BoxRegression r;
+  r.weights.resize(4 * (plain.weights().size() + 1));
+  for (double& v : r.weights) v = g(rng);
+  const DetectorModel model(plain.layout(), plain.weights(), plain.bias(), r);
+  model.save(path("m.model"));
+  const DetectorModel back = DetectorModel::load(path("m.model"));
+  EXPECT_EQ(back.box_regression().weights, r.weights);
+  EXPECT_TRUE(DetectorModel::load([&] {
+                plain.save(path("plain.model"));
+                return path("plain.model");
+              }())
+                  .box_regression()
+                  .empty());
+
+  // One number short: the section no longer holds 4 rows.
+  const std::string good = slurp(path("m.model"));
+  const std::size_t last = good.rfind(' ');
+  std::string cut = good.substr(0, last) + "\n";
+  const std::size_t section = cut.find("\nbox_regression\n");
+  const std::size_t bytes_line = cut.rfind("payload_bytes", section);
+  const std::string old_bytes = cut.substr(bytes_line, cut.find('\n', bytes_line) - bytes_line);
+  const std::size_t payload = cut.size() - section - std::string("\nbox_regression\n").size();
+  cut.replace(bytes_line, old_bytes.size(), "payload_bytes " + std::to_string(payload));
+  spit(path("short.model"), cut);
+  EXPECT_NE(load_error(path("short.model")), "");
+
+  r.weights.pop_back();
+  EXPECT_THROW(DetectorModel(plain.layout(), plain.weights(), plain.bias(), r), InvalidParams);
+}
+
+TEST(BoxRegression, MovesAndScalesTheBoxAndClampsTheCorrection) {
+  const std::vector<float> f = {1.0f, 2.0f};
+  BoxRegression r;
+  // dx = 0.1 (constant), dy = 0.05 * f0, dw = log 1.2 (constant), dh = 10 * f1 (clamped).
+  r.weights = {0, 0, 0.1, 0.05, 0, 0, 0, 0, std::log(1.2), 0, 10, 0};
+  const Box b{100, 50, 40, 80};
+  const Box out = r.apply(f, b);
+  EXPECT_NEAR(out.cx(), 120 + 0.1 * 40, 1e-9);
+  EXPECT_NEAR(out.y, 50 + 0.05 * 80, 1e-9);
+  EXPECT_NEAR(out.w, 48, 1e-9);
+  EXPECT_NEAR(out.h, 80 * std::exp(BoxRegression::max_correction), 1e-9);
+  const auto t = BoxRegression::targets(b, out);
+  EXPECT_NEAR(t[0], 0.1, 1e-12);
+  EXPECT_NEAR(t[2], std::log(1.2), 1e-12);
+  EXPECT_EQ(BoxRegression{}.apply(f, b).w, b.w);
+  EXPECT_THROW(r.apply({1.0f}, b), InvalidParams);
 }
 
 TEST_F(SvmModelFile, SavingWhereNothingCanBeWrittenIsBadInput) {

@@ -47,6 +47,7 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
   struct Options {
     std::vector<std::string> data;
     std::string out;
+    std::string boxes_only;
     DetectorTrainerParams params;
   };
   auto o = std::make_shared<Options>();
@@ -73,6 +74,12 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
                   "Random person-sized negatives per frame")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();
+  cmd->add_option("--box-ridge", o->params.box_regression_ridge,
+                  "Ridge penalty of the box regression (0 = none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--boxes-only", o->boxes_only,
+                  "Keep this model's SVM and only fit its box regression on DATA");
   cmd->callback([o, &g] {
     std::vector<LabelledSource> sources;
     std::vector<FrameRef> refs;
@@ -136,9 +143,11 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
                     << " positives, " << p.negatives << " negatives\n";
         return;
       }
-      const std::string label = p.stage == TrainingProgress::Stage::collecting
-                                    ? std::string("train-detector collecting")
-                                    : "train-detector mining round " + std::to_string(p.round);
+      const std::string label =
+          p.stage == TrainingProgress::Stage::collecting ? std::string("train-detector collecting")
+          : p.stage == TrainingProgress::Stage::boxes
+              ? std::string("train-detector box regression")
+              : "train-detector mining round " + std::to_string(p.round);
       if (!bar || label != bar_label) {
         if (bar) bar->finish();
         bar.emplace(label, p.frames, g);
@@ -146,24 +155,33 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
       }
       bar->update(p.frame);
     };
-    const TrainingResult result = DetectorTrainer(o->params).train(refs.size(), load, progress);
+    const DetectorTrainer trainer(o->params);
+    const TrainingResult result =
+        o->boxes_only.empty()
+            ? trainer.train(refs.size(), load, progress)
+            : trainer.fit_box_regression(DetectorModel::load(o->boxes_only), refs.size(), load,
+                                         progress);
     if (bar) bar->finish();
     result.model.save(o->out);
     const TrainingSummary& s = result.summary;
-    std::cout << "frames:            " << s.frames << "\n"
-              << "positives:         " << s.positives
-              << " (jittered and mirrored copies included)\n"
-              << "negatives:         " << s.negatives << " (hard negatives included)\n";
-    std::cout << "hard negatives:    ";
-    if (s.hard_negatives_per_round.empty()) std::cout << "none mined";
-    for (std::size_t k = 0; k < s.hard_negatives_per_round.size(); ++k)
-      std::cout << (k ? ", " : "") << "round " << k + 1 << ": " << s.hard_negatives_per_round[k];
-    std::cout << "\n"
-              << "skipped boxes:     " << s.skipped_boxes << " (no valid depth)\n"
-              << "ignored people:    " << ignored
-              << " (cut by a side border or under half the torso in view)\n"
-              << "support vectors:   " << s.support_vectors << "\n"
-              << "training accuracy: " << 100.0 * s.training_accuracy << " %\n"
+    if (o->boxes_only.empty()) {
+      std::cout << "frames:            " << s.frames << "\n"
+                << "positives:         " << s.positives
+                << " (jittered and mirrored copies included)\n"
+                << "negatives:         " << s.negatives << " (hard negatives included)\n";
+      std::cout << "hard negatives:    ";
+      if (s.hard_negatives_per_round.empty()) std::cout << "none mined";
+      for (std::size_t k = 0; k < s.hard_negatives_per_round.size(); ++k)
+        std::cout << (k ? ", " : "") << "round " << k + 1 << ": " << s.hard_negatives_per_round[k];
+      std::cout << "\n"
+                << "skipped boxes:     " << s.skipped_boxes << " (no valid depth)\n"
+                << "ignored people:    " << ignored
+                << " (cut by a side border or under half the torso in view)\n"
+                << "support vectors:   " << s.support_vectors << "\n"
+                << "training accuracy: " << 100.0 * s.training_accuracy << " %\n";
+    }
+    std::cout << "box regression:    " << s.box_samples << " detections, mean IoU "
+              << s.box_iou_before << " -> " << s.box_iou_after << "\n"
               << "model:             " << o->out << "\n";
   });
 }

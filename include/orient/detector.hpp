@@ -9,6 +9,7 @@
 // so only a few windows per person-like blob are scored (propose_windows). A blind multi-scale
 // sliding window search is kept for comparison. docs/detector.md explains the choices.
 
+#include <array>
 #include <memory>
 #include <opencv2/core/mat.hpp>
 #include <optional>
@@ -29,6 +30,8 @@ struct Detection {
   /// Distance of the person's nearest torso surface along the optical axis, metres
   /// (torso_surface_depth_m of the box; the window's reference depth if that is empty).
   double depth_m = 0.0;
+  /// The HOG window that scored (pixels, the layout's aspect; it may reach beyond the image).
+  Box window;
 };
 
 /// A stage that finds people's upper bodies in a depth frame.
@@ -101,7 +104,26 @@ std::optional<DepthWindow> normalise_depth_window(const DepthFrame& frame, const
 /// window size.
 std::vector<float> hog_features(const cv::Mat& window_8u, const HogDepthLayout& layout);
 
-/// A trained linear classifier over a layout's HOG features: score = w.x + b.
+/// Bounding-box regression (Girshick et al., "Rich feature hierarchies...", CVPR 2014,
+/// appendix C): four linear functions of a window's HOG features that move a detection's box
+/// toward the labelled upper-body box. For a box (x, y, w, h) they predict
+/// dx = (cx' - cx) / w, dy = (y' - y) / h, dw = log(w' / w), dh = log(h' / h), each clamped to
+/// +-max_correction so that an odd window cannot throw the box far away.
+struct BoxRegression {
+  /// 4 rows (dx, dy, dw, dh) of feature_size + 1 values, row-major; each row's last is its
+  /// constant. Empty = no regression (the box is left as it is).
+  std::vector<double> weights;
+  static constexpr double max_correction = 0.3;
+
+  bool empty() const { return weights.empty(); }
+  /// The corrected box. Throws InvalidParams when features.size() + 1 is not a row's length.
+  Box apply(const std::vector<float>& features, const Box& box) const;
+  /// The four targets that would move `from` onto `to` (unclamped).
+  static std::array<double, 4> targets(const Box& from, const Box& to);
+};
+
+/// A trained linear classifier over a layout's HOG features: score = w.x + b, with an optional
+/// BoxRegression over the same features.
 ///
 /// File format (text): a header the loader checks, then libsvm's own model text.
 ///   orient-detector                  magic
@@ -110,15 +132,19 @@ std::vector<float> hog_features(const cv::Mat& window_8u, const HogDepthLayout& 
 ///   depth_gain_per_m .. / background_margin_m .. / reference_region l r t b
 ///   payload_bytes N / payload_fnv1a64 H   size and checksum of what follows
 ///   libsvm                           then exactly N bytes written by libsvm's svm_save_model
+///   payload_bytes N / payload_fnv1a64 H / box_regression   then the regression's weights as
+///                                    text, 4 lines of feature_size + 1 numbers (empty: none)
 /// The payload is a two-class linear C-SVC model (svm-predict can use it). save() writes the
 /// collapsed form, one support vector w with coefficient 1 and rho = -b; load() also accepts a
 /// payload with many support vectors and collapses it.
 class DetectorModel {
  public:
   /// Throws InvalidParams when the layout is invalid, weights.size() != layout.feature_size(),
-  /// or a value is not finite. Weights are rounded to the 8 significant digits libsvm's file
-  /// stores, so that a saved and re-loaded model scores identically.
-  DetectorModel(const HogDepthLayout& layout, std::vector<double> weights, double bias);
+  /// or a value is not finite, or box_regression is neither empty nor 4 x (feature size + 1)
+  /// finite values. Weights are rounded to the 8 significant digits libsvm's file stores, so
+  /// that a saved and re-loaded model scores identically.
+  DetectorModel(const HogDepthLayout& layout, std::vector<double> weights, double bias,
+                BoxRegression box_regression = {});
 
   /// Throws BadInput(path, reason) for a missing, unreadable, corrupt (checksum), truncated,
   /// wrong-magic or wrong-version file, or a payload libsvm cannot read or that is not a linear
@@ -133,11 +159,13 @@ class DetectorModel {
   const HogDepthLayout& layout() const { return layout_; }
   const std::vector<double>& weights() const { return weights_; }
   double bias() const { return bias_; }
+  const BoxRegression& box_regression() const { return box_regression_; }
 
  private:
   HogDepthLayout layout_;
   std::vector<double> weights_;
   double bias_;
+  BoxRegression box_regression_;
 };
 
 /// Where the detector looks.
@@ -226,7 +254,8 @@ class HogDepthDetector : public Detector {
   static std::unique_ptr<HogDepthDetector> create(const HogDepthDetectorParams& params,
                                                   DetectorModel model);
 
-  /// Every candidate window with its score, unthresholded, before NMS and width refinement
+  /// Every candidate window with its score, unthresholded, before NMS, width refinement and
+  /// box regression
   /// (box = the window; depth_m = the window's reference depth). For training and diagnostics.
   virtual std::vector<Detection> score_windows(const DepthFrame& frame,
                                                const Camera& camera) const = 0;

@@ -36,6 +36,7 @@ struct TrainingProgress {
     collecting,  ///< cropping positives and negatives (round 0)
     training,    ///< the SVM solver is running
     mining,      ///< looking for hard negatives with the current model
+    boxes,       ///< collecting the box regression's samples with the final model
   };
   Stage stage = Stage::collecting;
   int round = 0;              ///< 0 = the initial training, 1.. = mining rounds
@@ -71,6 +72,12 @@ struct DetectorTrainerParams {
   /// SVM is retrained; stops early when a round finds none.
   int hard_negative_rounds = 2;
   int max_hard_negatives_per_frame = 10;
+  /// Box regression (BoxRegression): after the SVM, the detector runs on every frame and each
+  /// detection overlapping a ground-truth box by IoU >= box_regression_min_iou (and its mirror)
+  /// becomes a sample; ridge regression with penalty box_regression_ridge (on the weights, not
+  /// the constants) fits the four corrections. 0 = no regression.
+  double box_regression_ridge = 100.0;
+  double box_regression_min_iou = 0.4;
   std::uint32_t seed = 1;  ///< jitter and random negatives; the same seed gives the same model
 
   /// Throws InvalidParams naming the field.
@@ -85,6 +92,11 @@ struct TrainingSummary {
   std::vector<std::size_t> hard_negatives_per_round;
   int support_vectors = 0;         ///< training samples on or inside the last model's margin
   double training_accuracy = 0.0;  ///< share of training samples the final model gets right
+  /// Box regression: detections it was fitted on (mirrors not counted) and their mean IoU with
+  /// the ground truth before and after the correction (training frames).
+  std::size_t box_samples = 0;
+  double box_iou_before = 0.0;
+  double box_iou_after = 0.0;
 };
 
 struct TrainingResult {
@@ -106,6 +118,14 @@ class DetectorTrainer {
                        const TrainingProgressCallback& progress = {}) const;
   TrainingResult train(const std::vector<TrainingFrame>& frames,
                        const TrainingProgressCallback& progress = {}) const;
+
+  /// `model` with a box regression fitted on frames 0 .. frame_count - 1 (its own regression,
+  /// if any, is not used to find the samples), and summary.box_* filled in; the model is
+  /// returned unchanged when box_regression_ridge is 0 or no detection matches. For a new
+  /// labelling convention without retraining the SVM. Throws like train().
+  TrainingResult fit_box_regression(const DetectorModel& model, std::size_t frame_count,
+                                    const TrainingFrameLoader& load,
+                                    const TrainingProgressCallback& progress = {}) const;
 
   const DetectorTrainerParams& params() const { return params_; }
 

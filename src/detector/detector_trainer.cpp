@@ -1,6 +1,8 @@
 #include "orient/detector_trainer.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -192,6 +194,75 @@ class SampleSet {
   std::size_t positives_ = 0, negatives_ = 0, skipped_ = 0;
 };
 
+// The box regression's samples: a detection's window features (and its mirror's) against the
+// corrections that move its box onto the ground truth it overlaps most.
+class BoxSamples {
+ public:
+  explicit BoxSamples(const HogDepthLayout& layout) : layout_(layout), hog_(layout) {}
+
+  void collect(const HogDepthDetector& detector, const TrainingFrame& f, double min_iou) {
+    const detail::DepthAccess depth(f.frame);
+    for (const Detection& d : detector.detect(f.frame, f.camera)) {
+      const Box* truth = nullptr;
+      double best = min_iou;
+      for (const Box& t : f.persons)
+        if (const double v = iou(d.box, t); v >= best) best = v, truth = &t;
+      if (!truth || !detail::sample_depth_window(depth, d.window, layout_, sample_)) continue;
+      const std::array<double, 4> t = BoxRegression::targets(d.box, *truth);
+      push(sample_.image, t);
+      cv::flip(sample_.image, flipped_, 1);
+      push(flipped_, {-t[0], t[1], t[2], t[3]});
+      boxes_.push_back({d.box, *truth});
+    }
+  }
+
+  std::size_t size() const { return boxes_.size(); }
+
+  // Ridge regression on [features, 1]: (X'X + lambda D) W = X'Y, D = I without the constant.
+  BoxRegression fit(double ridge) const {
+    const Eigen::Index n = static_cast<Eigen::Index>(features_.size());
+    const Eigen::Index d = static_cast<Eigen::Index>(features_.front().size()) + 1;
+    Eigen::MatrixXd x(n, d), y(n, 4);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const std::vector<float>& f = features_[static_cast<std::size_t>(i)];
+      for (Eigen::Index j = 0; j + 1 < d; ++j) x(i, j) = f[static_cast<std::size_t>(j)];
+      x(i, d - 1) = 1.0;
+      for (Eigen::Index k = 0; k < 4; ++k) y(i, k) = targets_[static_cast<std::size_t>(i)][k];
+    }
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(d, d);
+    a.selfadjointView<Eigen::Lower>().rankUpdate(x.transpose());
+    a.diagonal().head(d - 1).array() += ridge;
+    const Eigen::MatrixXd w = a.selfadjointView<Eigen::Lower>().ldlt().solve(x.transpose() * y);
+    BoxRegression r;
+    for (Eigen::Index k = 0; k < 4; ++k)
+      for (Eigen::Index j = 0; j < d; ++j) r.weights.push_back(w(j, k));
+    return r;
+  }
+
+  // Mean IoU of the samples' boxes with their truths, corrected by `r` (none: as detected).
+  double mean_iou(const BoxRegression& r) const {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < boxes_.size(); ++i)
+      sum += iou(r.apply(features_[2 * i], boxes_[i].first), boxes_[i].second);
+    return boxes_.empty() ? 0.0 : sum / static_cast<double>(boxes_.size());
+  }
+
+ private:
+  void push(const cv::Mat& image, const std::array<double, 4>& t) {
+    features_.emplace_back();
+    hog_.compute(image, features_.back());
+    targets_.push_back(t);
+  }
+
+  const HogDepthLayout& layout_;
+  detail::HogComputer hog_;
+  detail::WindowSample sample_;
+  cv::Mat flipped_;
+  std::vector<std::vector<float>> features_;
+  std::vector<std::array<double, 4>> targets_;
+  std::vector<std::pair<Box, Box>> boxes_;  // (detected, truth) per unmirrored sample
+};
+
 TrainingFrame checked(const TrainingFrameLoader& load, std::size_t i) {
   TrainingFrame f = load(i);
   try {
@@ -221,6 +292,10 @@ void DetectorTrainerParams::validate() const {
   require(hard_negative_rounds >= 0, "hard_negative_rounds", "must be non-negative");
   require(max_hard_negatives_per_frame >= 0, "max_hard_negatives_per_frame",
           "must be non-negative");
+  require(std::isfinite(box_regression_ridge) && box_regression_ridge >= 0.0,
+          "box_regression_ridge", "must be non-negative");
+  require(box_regression_min_iou > 0.0 && box_regression_min_iou <= 1.0,
+          "box_regression_min_iou", "must be in (0, 1]");
 }
 
 DetectorTrainer::DetectorTrainer(const DetectorTrainerParams& params) : params_(params) {
@@ -261,7 +336,35 @@ TrainingResult DetectorTrainer::train(std::size_t frame_count, const TrainingFra
   summary.skipped_boxes = samples.skipped();
   summary.support_vectors = svm.support_vectors;
   summary.training_accuracy = samples.accuracy(model);
-  return {std::move(model), std::move(summary)};
+  TrainingResult fitted = fit_box_regression(model, frame_count, load, progress);
+  summary.box_samples = fitted.summary.box_samples;
+  summary.box_iou_before = fitted.summary.box_iou_before;
+  summary.box_iou_after = fitted.summary.box_iou_after;
+  return {std::move(fitted.model), std::move(summary)};
+}
+
+TrainingResult DetectorTrainer::fit_box_regression(const DetectorModel& model,
+                                                   std::size_t frame_count,
+                                                   const TrainingFrameLoader& load,
+                                                   const TrainingProgressCallback& progress) const {
+  TrainingResult out{model, {}};
+  out.summary.frames = frame_count;
+  if (params_.box_regression_ridge == 0.0) return out;
+  const DetectorModel plain(model.layout(), model.weights(), model.bias());
+  const auto detector = HogDepthDetector::create(params_.detector, plain);
+  BoxSamples samples(model.layout());
+  for (std::size_t i = 0; i < frame_count; ++i) {
+    samples.collect(*detector, checked(load, i), params_.box_regression_min_iou);
+    if (progress)
+      progress({TrainingProgress::Stage::boxes, 0, i + 1, frame_count, samples.size(), 0});
+  }
+  if (samples.size() == 0) return out;
+  BoxRegression regression = samples.fit(params_.box_regression_ridge);
+  out.summary.box_samples = samples.size();
+  out.summary.box_iou_before = samples.mean_iou({});
+  out.summary.box_iou_after = samples.mean_iou(regression);
+  out.model = DetectorModel(model.layout(), model.weights(), model.bias(), std::move(regression));
+  return out;
 }
 
 TrainingResult DetectorTrainer::train(const std::vector<TrainingFrame>& frames,

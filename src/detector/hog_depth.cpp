@@ -43,10 +43,17 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
     detail::WindowSample sample;
     const Box image{0.0, 0.0, static_cast<double>(depth.width()),
                     static_cast<double>(depth.height())};
+    const BoxRegression& regression = model_.box_regression();
+    std::vector<float> features;
     for (Detection& d : found) {
       if (params_.refine_width) d.box = narrow_to_silhouette(depth, d.box, sample);
       // A window may reach beyond the border for a person it cuts; the box is what is seen.
       d.box = intersect(d.box, image);
+      if (!regression.empty() &&
+          detail::sample_depth_window(depth, d.window, params_.layout, sample)) {
+        hog_.compute(sample.image, features);
+        d.box = intersect(regression.apply(features, d.box), image);
+      }
       if (const auto z = detail::torso_surface_depth(depth, camera, d.box, params_.position))
         d.depth_m = *z;
     }
@@ -97,7 +104,7 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
       }
       det.hog_.compute(sample.image, features);
       const double s = det.model_.score(features);
-      scored.push_back({w, s, z});
+      scored.push_back({w, s, z, w});
       return s;
     }
 

@@ -5,7 +5,10 @@
 #include <linear.h>
 #include <svm.h>
 
+#include <algorithm>
 #include <cmath>
+#include <locale>
+#include <sstream>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -22,7 +25,7 @@ using detail::ModelFileReader;
 using detail::ModelFileWriter;
 
 constexpr const char* kMagic = "orient-detector";
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;  // 2: the box_regression section
 
 // w and b of a two-class linear libsvm model, oriented so that w.x + b > 0 means label +1.
 std::pair<std::vector<double>, double> collapse(const svm_model& m, int dimension,
@@ -45,8 +48,34 @@ std::pair<std::vector<double>, double> collapse(const svm_model& m, int dimensio
 
 }  // namespace
 
-DetectorModel::DetectorModel(const HogDepthLayout& layout, std::vector<double> weights, double bias)
-    : layout_(layout), weights_(std::move(weights)), bias_(bias) {
+Box BoxRegression::apply(const std::vector<float>& features, const Box& box) const {
+  if (empty()) return box;
+  const std::size_t n = features.size() + 1;
+  if (weights.size() != 4 * n)
+    throw InvalidParams("BoxRegression::apply: " + std::to_string(features.size()) +
+                        " features for rows of " + std::to_string(weights.size() / 4));
+  std::array<double, 4> t{};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const double* row = weights.data() + k * n;
+    double v = row[n - 1];
+    for (std::size_t i = 0; i + 1 < n; ++i) v += row[i] * features[i];
+    t[k] = std::clamp(v, -max_correction, max_correction);
+  }
+  const double w = box.w * std::exp(t[2]), h = box.h * std::exp(t[3]);
+  return {box.cx() + t[0] * box.w - 0.5 * w, box.y + t[1] * box.h, w, h};
+}
+
+std::array<double, 4> BoxRegression::targets(const Box& from, const Box& to) {
+  return {(to.cx() - from.cx()) / from.w, (to.y - from.y) / from.h, std::log(to.w / from.w),
+          std::log(to.h / from.h)};
+}
+
+DetectorModel::DetectorModel(const HogDepthLayout& layout, std::vector<double> weights, double bias,
+                             BoxRegression box_regression)
+    : layout_(layout),
+      weights_(std::move(weights)),
+      bias_(bias),
+      box_regression_(std::move(box_regression)) {
   layout_.validate();
   if (static_cast<int>(weights_.size()) != layout_.feature_size())
     throw InvalidParams("DetectorModel: " + std::to_string(weights_.size()) +
@@ -57,6 +86,13 @@ DetectorModel::DetectorModel(const HogDepthLayout& layout, std::vector<double> w
     if (!std::isfinite(w)) throw InvalidParams("DetectorModel: a weight is not finite");
     w = detail::round_to_svm_precision(w);
   }
+  const std::size_t rows = box_regression_.weights.size();
+  if (rows != 0 && rows != 4 * (weights_.size() + 1))
+    throw InvalidParams("DetectorModel: " + std::to_string(rows) +
+                        " box regression weights for 4 rows of " +
+                        std::to_string(weights_.size() + 1));
+  for (double v : box_regression_.weights)
+    if (!std::isfinite(v)) throw InvalidParams("DetectorModel: a box regression weight is not finite");
 }
 
 double DetectorModel::score(const std::vector<float>& features) const {
@@ -94,7 +130,11 @@ void DetectorModel::save(const std::string& path) const {
 
   ModelFileWriter w(kMagic, kFormatVersion);
   detail::write_layout(w, layout_);
-  w.section("libsvm", detail::svm_model_text(m, path)).save(path);
+  std::string boxes;
+  const std::size_t n = weights_.size() + 1;
+  for (std::size_t i = 0; i < box_regression_.weights.size(); ++i)
+    boxes += detail::exact_text(box_regression_.weights[i]) + ((i + 1) % n ? ' ' : '\n');
+  w.section("libsvm", detail::svm_model_text(m, path)).section("box_regression", boxes).save(path);
 }
 
 DetectorModel DetectorModel::load(const std::string& path) {
@@ -107,6 +147,7 @@ DetectorModel DetectorModel::load(const std::string& path) {
     r.fail(std::string("feature layout: ") + e.what());
   }
   const detail::SvmModelPtr m = detail::svm_model_from_text(r.section("libsvm"), path);
+  const std::string boxes(r.section("box_regression"));
   r.finish();
   if (svm_get_svm_type(m.get()) != C_SVC || m->param.kernel_type != LINEAR ||
       svm_get_nr_class(m.get()) != 2 || !m->label)
@@ -114,7 +155,19 @@ DetectorModel DetectorModel::load(const std::string& path) {
   if (!((m->label[0] == 1 && m->label[1] == -1) || (m->label[0] == -1 && m->label[1] == 1)))
     throw BadInput(path, "the payload's labels must be +1 (person) and -1");
   auto [w, b] = collapse(*m, layout.feature_size(), path);
-  return DetectorModel(layout, std::move(w), b);
+  BoxRegression regression;
+  std::istringstream in(boxes);
+  in.imbue(std::locale::classic());
+  for (double v; in >> v;) regression.weights.push_back(v);
+  const std::size_t expected = 4 * (w.size() + 1);
+  if (!in.eof() || (!regression.empty() && regression.weights.size() != expected))
+    throw BadInput(path, "box_regression section: expected 4 rows of " +
+                             std::to_string(w.size() + 1) + " numbers");
+  try {
+    return DetectorModel(layout, std::move(w), b, std::move(regression));
+  } catch (const InvalidParams& e) {
+    throw BadInput(path, e.what());
+  }
 }
 
 namespace detail {
