@@ -19,6 +19,19 @@ synth::Rendered person_at(double x, double y, double alpha, const Camera& cam,
   return synth::render(s, cam, noise);
 }
 
+// The test body's torso cross-section (support/synthetic_depth.hpp: an elliptic cylinder with the
+// upper arms); the defaults are fitted to the simulator's clothed bodies and detector boxes.
+PositionParams test_body() {
+  PositionParams p;
+  p.body_half_width_m = 0.25;
+  p.body_half_depth_m = 0.1;
+  return p;
+}
+
+std::optional<Eigen::Vector3d> locate(const synth::Rendered& r, const Camera& cam) {
+  return estimate_position(r.frame, cam, r.persons[0], test_body());
+}
+
 double floor_error(const Eigen::Vector3d& p, double x, double y) {
   return std::hypot(p.x() - x, p.y() - y);
 }
@@ -29,7 +42,7 @@ TEST(EstimatePosition, Table7PositionWithHolesAndAWallBehind) {
   noise.hole_fraction = 0.3;
   noise.seed = 3;
   const synth::Rendered r = person_at(0.5, 2.0, 0.0, cam, noise, 2.6);
-  const auto p = estimate_position(r.frame, cam, r.persons[0]);
+  const auto p = locate(r, cam);
   ASSERT_TRUE(p);
   EXPECT_LT(floor_error(*p, 0.5, 2.0), 0.03) << p->transpose();
   EXPECT_NEAR(p->z(), kTorsoCentreM, 0.05);
@@ -42,7 +55,7 @@ TEST(EstimatePosition, TheTable7GridFacingTheCamera) {
                             {-0.5, 2.5}, {-0.5, 3}, {-1, 3}};
   for (const auto& g : grid) {
     const synth::Rendered r = person_at(g[0], g[1], 0.0, cam, {}, 4.5);
-    const auto p = estimate_position(r.frame, cam, r.persons[0]);
+    const auto p = locate(r, cam);
     ASSERT_TRUE(p) << g[0] << ", " << g[1];
     EXPECT_LT(floor_error(*p, g[0], g[1]), 0.03) << g[0] << ", " << g[1] << ": " << p->transpose();
   }
@@ -54,7 +67,7 @@ TEST(EstimatePosition, TurnedPeopleAndNoiseStayWithinAFewCentimetres) {
   noise.sigma_m = 0.01;
   for (double alpha : {-30.0, 30.0, 180.0}) {
     const synth::Rendered r = person_at(-0.4, 2.5, alpha, cam, noise, 3.5);
-    const auto p = estimate_position(r.frame, cam, r.persons[0]);
+    const auto p = locate(r, cam);
     ASSERT_TRUE(p);
     EXPECT_LT(floor_error(*p, -0.4, 2.5), 0.05) << alpha << ": " << p->transpose();
   }
@@ -63,7 +76,7 @@ TEST(EstimatePosition, TurnedPeopleAndNoiseStayWithinAFewCentimetres) {
 TEST(EstimatePosition, APitchedHigherCameraGivesTheSamePosition) {
   const Camera cam = synth::camera(640, 480, 1.6, 20.0);
   const synth::Rendered r = person_at(0.5, 2.0, 0.0, cam, {}, 3.0);
-  const auto p = estimate_position(r.frame, cam, r.persons[0]);
+  const auto p = locate(r, cam);
   ASSERT_TRUE(p);
   EXPECT_LT(floor_error(*p, 0.5, 2.0), 0.03) << p->transpose();
   EXPECT_NEAR(p->z(), kTorsoCentreM, 0.08);
@@ -141,7 +154,7 @@ TEST(EstimatePosition, SideOnPeopleAreNotPulledForwardByTheirArm) {
   const Camera cam = synth::camera(640, 480);
   for (double alpha : {90.0, -90.0, 60.0, 120.0}) {
     const synth::Rendered r = person_at(0.3, 2.5, alpha, cam, {}, 3.5);
-    const auto p = estimate_position(r.frame, cam, r.persons[0]);
+    const auto p = locate(r, cam);
     ASSERT_TRUE(p);
     EXPECT_LT(floor_error(*p, 0.3, 2.5), 0.05) << alpha << ": " << p->transpose();
   }

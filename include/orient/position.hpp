@@ -41,8 +41,8 @@ struct PositionParams {
   /// width W and its half depth along the ray D obey W^2 + D^2 = a^2 + b^2, so the box's width
   /// gives D = sqrt(a^2 + b^2 - W^2), clamped to [b, a]: b facing the camera (or back to it), a
   /// side-on. A box at the image's left or right border has no trustworthy width: D = b.
-  double body_half_width_m = 0.25;
-  double body_half_depth_m = 0.1;
+  double body_half_width_m = 0.27;
+  double body_half_depth_m = 0.135;
   int min_valid_pixels = 10;
 
   /// Throws InvalidParams naming the field.
