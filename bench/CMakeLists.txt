@@ -5,6 +5,7 @@ add_executable(orient_bench
   render_bench.cpp
   scenario_bench.cpp
   sensor_bench.cpp
+  virtual_camera_bench.cpp
 )
 target_link_libraries(orient_bench PRIVATE orient::sim benchmark::benchmark_main)
 orient_target_defaults(orient_bench)

@@ -11,6 +11,7 @@ add_library(orient
   io/results.cpp
   core/kalman.cpp
   core/model_file.cpp
+  core/virtual_camera.cpp
   viz/draw.cpp
   detector/depth_window.cpp
   detector/detector_trainer.cpp

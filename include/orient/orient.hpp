@@ -25,3 +25,4 @@
 #include "orient/profile_regressor.hpp"
 #include "orient/results.hpp"
 #include "orient/tracker.hpp"
+#include "orient/virtual_camera.hpp"
