@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <opencv2/core.hpp>
 #include <string>
@@ -44,31 +45,40 @@ std::vector<Sample> render(const std::string& scenario, std::uint64_t seed, int 
   return out;
 }
 
-// One small model for the whole suite: the 288 frames of one static protocol (other subjects and
-// rooms than the test sets'), people on the optical axis only.
+// Two small models for the whole suite, on range crops and on virtual camera crops: the 288
+// frames of one static protocol (other subjects and rooms than the test sets'), people on the
+// optical axis only.
 class HogRegressorTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     const std::vector<Sample> train = render("static", 101, 288);
-    model_ = HogRegressor::train({}, train.size(), [&](std::size_t i) {
-               OrientationTrainingFrame t;
-               t.frame = train[i].frame;
-               t.camera = train[i].camera;
-               t.boxes = {train[i].box};
-               t.orientations_deg = {train[i].alpha_deg};
-               return t;
-             }).release();
+    const auto load = [&](std::size_t i) {
+      OrientationTrainingFrame t;
+      t.frame = train[i].frame;
+      t.camera = train[i].camera;
+      t.boxes = {train[i].box};
+      t.orientations_deg = {train[i].alpha_deg};
+      return t;
+    };
+    model_ = HogRegressor::train({}, train.size(), load).release();
+    HogRegressorParams v;
+    v.virtual_camera = true;
+    virtual_model_ = HogRegressor::train(v, train.size(), load).release();
   }
   static void TearDownTestSuite() {
     delete model_;
-    model_ = nullptr;
+    delete virtual_model_;
+    model_ = virtual_model_ = nullptr;
   }
   static const HogRegressor& model() { return *model_; }
+  static const HogRegressor& virtual_model() { return *virtual_model_; }
 
  private:
   static HogRegressor* model_;
+  static HogRegressor* virtual_model_;
 };
 HogRegressor* HogRegressorTest::model_ = nullptr;
+HogRegressor* HogRegressorTest::virtual_model_ = nullptr;
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -81,20 +91,26 @@ void write_file(const std::string& path, const std::string& text) {
 TEST_F(HogRegressorTest, ReachesTheAccuracyOfASmallModelOnUnseenSubjects) {
   // Static protocol frames of other subjects and rooms: every 3rd of 144 (12 classes x 4
   // distances x 3 subjects).
-  double sum = 0.0;
-  int n = 0, correct = 0;
-  for (const Sample& s : render("static", 21, 144, 3)) {
-    const auto e = model().estimate(s.frame, s.camera, s.box);
-    ASSERT_TRUE(e);
-    EXPECT_FALSE(e->truncated);
-    sum += abs_diff_deg(e->orientation_deg, s.alpha_deg);
-    correct += orientation_class(e->orientation_deg) == orientation_class(s.alpha_deg);
-    ++n;
+  const std::vector<Sample> test = render("static", 21, 144, 3);
+  for (const HogRegressor* m : {&model(), &virtual_model()}) {
+    SCOPED_TRACE(m->params().virtual_camera ? "virtual camera crops" : "range crops");
+    double sum = 0.0;
+    int n = 0, correct = 0;
+    for (const Sample& s : test) {
+      const auto e = m->estimate(s.frame, s.camera, s.box);
+      ASSERT_TRUE(e);
+      EXPECT_FALSE(e->truncated);
+      sum += abs_diff_deg(e->orientation_deg, s.alpha_deg);
+      correct += orientation_class(e->orientation_deg) == orientation_class(s.alpha_deg);
+      ++n;
+    }
+    std::cout << (m->params().virtual_camera ? "virtual camera" : "range") << " crops: MAAE "
+              << sum / n << " deg, 12-class " << 100.0 * correct / n << " %\n";
+    // Measured: range 18.0 degrees, 75 %; virtual camera 18.7 degrees, 75 % (the shipped model,
+    // trained on 2000 frames of `train`, does much better: docs/orientation-regressor.md).
+    EXPECT_LT(sum / n, 30.0) << "MAAE";
+    EXPECT_GE(static_cast<double>(correct) / n, 0.65) << "12-class accuracy";
   }
-  // Measured: 18 degrees, 75 % (the shipped model, trained on 2000 frames of `train`, does much
-  // better: docs/orientation-regressor.md).
-  EXPECT_LT(sum / n, 30.0) << "MAAE";
-  EXPECT_GE(static_cast<double>(correct) / n, 0.65) << "12-class accuracy";
 }
 
 TEST(HogRegressorShipped, OffAxisPeopleAreNotBiasedByTheirBearing) {
@@ -142,20 +158,76 @@ TEST_F(HogRegressorTest, BackToTheCameraIsFoundOnBothSidesOfTheWrap) {
 TEST_F(HogRegressorTest, AMirroredFrameGivesTheMirroredAngle) {
   // The default camera's principal point is the image centre, so mirroring the frame mirrors
   // the rays: alpha -> -alpha.
-  int n = 0;
-  double sum = 0.0;
-  for (const Sample& s : render("continuous", 23, 40, 4)) {
-    DepthFrame m = s.frame;
-    m.depth = cv::Mat();  // not into the shared buffer
-    cv::flip(s.frame.depth, m.depth, 1);
-    const Box mb{s.camera.pinhole.width - s.box.right(), s.box.y, s.box.w, s.box.h};
-    const auto a = model().estimate(s.frame, s.camera, s.box);
-    const auto b = model().estimate(m, s.camera, mb);
-    ASSERT_TRUE(a && b);
-    sum += abs_diff_deg(a->orientation_deg, -b->orientation_deg);
-    ++n;
+  const std::vector<Sample> test = render("continuous", 23, 40, 4);
+  for (const HogRegressor* model : {&model(), &virtual_model()}) {
+    SCOPED_TRACE(model->params().virtual_camera ? "virtual camera crops" : "range crops");
+    int n = 0;
+    double sum = 0.0;
+    for (const Sample& s : test) {
+      DepthFrame m = s.frame;
+      m.depth = cv::Mat();  // not into the shared buffer
+      cv::flip(s.frame.depth, m.depth, 1);
+      const Box mb{s.camera.pinhole.width - s.box.right(), s.box.y, s.box.w, s.box.h};
+      const auto a = model->estimate(s.frame, s.camera, s.box);
+      const auto b = model->estimate(m, s.camera, mb);
+      ASSERT_TRUE(a && b);
+      sum += abs_diff_deg(a->orientation_deg, -b->orientation_deg);
+      ++n;
+    }
+    std::cout << (model->params().virtual_camera ? "virtual camera" : "range")
+              << " crops: mean |a + b| " << sum / n << " deg\n";
+    EXPECT_LT(sum / n, 25.0);  // measured: range 12, virtual camera 5.9
   }
-  EXPECT_LT(sum / n, 25.0);  // measured 12
+}
+
+TEST_F(HogRegressorTest, AVirtualCameraModelRecordsItsCropSourceInItsFile) {
+  TempDir dir;
+  virtual_model().save(dir.file("v.model"));
+  model().save(dir.file("r.model"));
+  EXPECT_NE(
+      read_file(dir.file("v.model")).find("\ntarget sin_cos_of_virtual_axis_relative_angle\n"),
+      std::string::npos);
+  EXPECT_NE(read_file(dir.file("r.model")).find("\ntarget sin_cos_of_ray_relative_angle\n"),
+            std::string::npos);
+  // The file's crop source wins over the one passed to load (a model cannot be run on features
+  // made another way).
+  HogRegressorParams other;
+  other.virtual_camera = false;
+  const auto v = HogRegressor::load(dir.file("v.model"), other);
+  EXPECT_TRUE(v->params().virtual_camera);
+  other.virtual_camera = true;
+  const auto r = HogRegressor::load(dir.file("r.model"), other);
+  EXPECT_FALSE(r->params().virtual_camera);
+  v->save(dir.file("v2.model"));
+  EXPECT_EQ(read_file(dir.file("v.model")), read_file(dir.file("v2.model")));
+  int differ = 0;
+  for (const Sample& s : render("continuous", 24, 8, 2)) {
+    const auto a = virtual_model().estimate(s.frame, s.camera, s.box);
+    const auto b = v->estimate(s.frame, s.camera, s.box);
+    const auto c = model().estimate(s.frame, s.camera, s.box);
+    const auto d = r->estimate(s.frame, s.camera, s.box);
+    ASSERT_TRUE(a && b && c && d);
+    EXPECT_EQ(a->orientation_deg, b->orientation_deg);
+    EXPECT_EQ(c->orientation_deg, d->orientation_deg);
+    differ += a->orientation_deg != c->orientation_deg;
+  }
+  EXPECT_GT(differ, 0) << "the two crop sources gave the same estimates";
+}
+
+TEST_F(HogRegressorTest, AVirtualCameraModelEstimatesABoxCutByTheImageBorder) {
+  // A box beyond the image's left edge: the crop's samples outside the source are marked as
+  // such (background, +coarse_range_m), as the range crop's are, not read as holes.
+  const Sample s = render("static", 21, 6).back();
+  const int shift = static_cast<int>(s.box.x + 0.3 * s.box.w);
+  DepthFrame cut = s.frame;
+  cut.depth = cv::Mat(s.frame.depth.size(), s.frame.depth.type(), cv::Scalar(0));
+  s.frame.depth.colRange(shift, s.frame.depth.cols)
+      .copyTo(cut.depth.colRange(0, cut.depth.cols - shift));
+  const Box box{0.0, s.box.y, s.box.right() - shift, s.box.h};
+  const auto e = virtual_model().estimate(cut, s.camera, box);
+  ASSERT_TRUE(e);
+  EXPECT_TRUE(e->truncated);
+  EXPECT_GE(e->std_deg, 30.0);
 }
 
 TEST_F(HogRegressorTest, ABoxAtTheImageBorderWidensTheUncertainty) {
@@ -235,6 +307,9 @@ TEST_F(HogRegressorTest, RefusesBadModelFiles) {
   expect_refused("version.model", replaced("version 1", "version 2"), "version");
   expect_refused("layout.model", replaced("coarse 12 12", "coarse 4 4"), "features");
   expect_refused("params.model", replaced("cell 8", "cell 7"), "layout");
+  expect_refused("target.model",
+                 replaced("target sin_cos_of_ray_relative_angle", "target sin_cos_of_yaw"),
+                 "unknown target");
   expect_refused("truncated.model", text.substr(0, text.size() / 2), "");
   std::string corrupt = text;
   corrupt[corrupt.size() - 100] = corrupt[corrupt.size() - 100] == '1' ? '2' : '1';
@@ -274,6 +349,18 @@ TEST(HogRegressorParams, ValidateNamesTheField) {
   p = {};
   p.truncated_std_factor = 0.5;
   EXPECT_THROW(p.validate(), InvalidParams);
+  // The virtual camera's square crop is as tall as the window: a wider window does not fit.
+  p = {};
+  p.virtual_camera = true;
+  EXPECT_NO_THROW(p.validate());
+  p.layout.window_width_px = 64;
+  EXPECT_NO_THROW(p.layout.validate());
+  try {
+    p.validate();
+    ADD_FAILURE() << "a 64x56 window was accepted with the virtual camera";
+  } catch (const InvalidParams& e) {
+    EXPECT_NE(std::string(e.what()).find("virtual_camera"), std::string::npos) << e.what();
+  }
 }
 
 TEST(HogRegressorTrain, RefusesTooFewBoxes) {

@@ -18,7 +18,6 @@
 namespace orient::cli {
 namespace {
 
-
 // People this far ahead (G y of the labelled position) are trained on: nearer, the box is cut by
 // the image; farther, the depth is too coarse to tell much.
 constexpr double kMinDistanceM = 1.0;
@@ -60,6 +59,10 @@ void register_train_orientation(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--max-samples", o->hog.max_samples,
                   "hog: training samples at most (mirrored copies included)")
       ->capture_default_str();
+  cmd->add_flag("--virtual-camera", o->hog.virtual_camera,
+                "hog: compute the features from each box's virtual camera crop (an off-axis "
+                "person seen as if on the optical axis; docs/virtual-camera.md) instead of the "
+                "range crop; the model file records it");
   cmd->add_option("--detector", o->detector,
                   "Also train on the boxes this detector model finds around the labelled people "
                   "(IoU >= 0.5 with the label's box): the regressor then knows the detector's "

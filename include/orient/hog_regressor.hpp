@@ -46,6 +46,14 @@ struct HogRegressorParams {
   /// The standardised features are projected onto this many principal components of the
   /// training set before the SVM: a small model file and cheap kernel values.
   int components = 32;
+  /// Where the crop comes from. false: the fixed-aspect window of the source image, in range, and
+  /// the bearing of the torso centre's ray. true: the box's virtual camera crop
+  /// (virtual_camera.hpp; layout.window_height_px square, edge-midpoint fit, margin 1.05, zero
+  /// roll), in depth along the virtual axis, its central layout-sized window, and the bearing of
+  /// the virtual axis: an off-axis person is seen without perspective stretching
+  /// (docs/virtual-camera.md). Needs layout.window_width_px <= layout.window_height_px. A model
+  /// file records it; load takes the file's value.
+  bool virtual_camera = false;
 
   // Training.
   /// Training samples at most (mirrored copies included), taken evenly from those collected:
@@ -83,9 +91,11 @@ struct HogRegressorParams {
 ///
 /// Model file (text, detail::ModelFileWriter): magic `orient-orientation-hog`, version 1, a
 /// header with every feature parameter (layout, coarse grid, feature and component counts, the
-/// target), then the sections `projection` (per raw feature mean and standard deviation, then
-/// the principal components) and `libsvm-sin`, `libsvm-cos` (libsvm's own model text of the two
-/// epsilon-SVRs over the components; svm-predict can read them).
+/// target: `sin_cos_of_ray_relative_angle` for range crops,
+/// `sin_cos_of_virtual_axis_relative_angle` for virtual camera crops, which is how a file records
+/// HogRegressorParams::virtual_camera), then the sections `projection` (per raw feature mean and
+/// standard deviation, then the principal components) and `libsvm-sin`, `libsvm-cos` (libsvm's own
+/// model text of the two epsilon-SVRs over the components; svm-predict can read them).
 class HogRegressor : public OrientationRegressor {
  public:
   using Params = HogRegressorParams;

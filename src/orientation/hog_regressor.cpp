@@ -24,6 +24,7 @@
 #include "../detector/svm_model.hpp"
 #include "orient/angles.hpp"
 #include "orient/error.hpp"
+#include "orient/virtual_camera.hpp"
 
 namespace orient {
 namespace {
@@ -34,6 +35,9 @@ using detail::ModelFileWriter;
 constexpr const char* kMagic = "orient-orientation-hog";
 constexpr int kFormatVersion = 1;
 constexpr std::size_t kMinTrainingBoxes = 10;
+// The model file's target line also records the crop source (HogRegressorParams::virtual_camera).
+constexpr const char* kRangeTarget = "sin_cos_of_ray_relative_angle";
+constexpr const char* kVirtualTarget = "sin_cos_of_virtual_axis_relative_angle";
 
 void require(bool ok, const char* field, const std::string& why) {
   if (!ok) throw InvalidParams(std::string("HogRegressorParams.") + field + " " + why);
@@ -58,6 +62,43 @@ double bearing_deg(const Box& box, const Camera& camera) {
   return rad2deg(std::atan2(ray_g.x(), ray_g.y()));
 }
 
+// The virtual camera of HogRegressorParams::virtual_camera (docs/virtual-camera.md): a square crop
+// as tall as the layout window; the edge-midpoint fit gives the same person the same size wherever
+// they stand, and the 5 % margin keeps the off-axis box's corners in the crop.
+VirtualCameraParams virtual_camera_params(const HogDepthLayout& layout) {
+  VirtualCameraParams v;
+  v.crop_px = layout.window_height_px;
+  v.fit = VirtualFit::edge_midpoints;
+  v.margin = 1.05;
+  return v;
+}
+
+// Crop pixels whose source pixel lies outside the image become kOutsideImage, as the range crop's
+// samples beyond the image are (the virtual crop has 0 there, which would read as holes).
+void mark_outside_source(const VirtualCamera& vc, cv::Mat& depth) {
+  const Eigen::Matrix3d h = vc.homography();
+  const double u1 = vc.source.width - 0.5, v1 = vc.source.height - 0.5;
+  for (int j = 0; j < depth.rows; ++j) {
+    float* row = depth.ptr<float>(j);
+    for (int i = 0; i < depth.cols; ++i) {
+      const Eigen::Vector3d q = h * Eigen::Vector3d(i, j, 1.0);
+      const double u = q.x() / q.z(), v = q.y() / q.z();
+      if (!(q.z() > 0.0 && u >= -0.5 && u <= u1 && v >= -0.5 && v <= v1))
+        row[i] = detail::kOutsideImage;
+    }
+  }
+}
+
+// The depth image the features are computed from, the layout window to sample in it, the box's
+// extent in it (pixels, with the focal lengths that make them metres at 1 m) and the bearing of
+// the ray the SVRs' angle is relative to.
+struct Crop {
+  DepthFrame depth;
+  Box window;
+  double width_px = 0.0, height_px = 0.0, fx = 1.0, fy = 1.0;
+  double bearing_deg = 0.0;
+};
+
 // HOG, coarse range cells, the box's width and height in metres.
 std::size_t raw_feature_count(const HogRegressorParams& p) {
   return static_cast<std::size_t>(p.layout.feature_size() + p.coarse_cols * p.coarse_rows + 2);
@@ -66,26 +107,25 @@ std::size_t raw_feature_count(const HogRegressorParams& p) {
 // Raw (unstandardised) features of one crop, and of its mirror image.
 class FeatureExtractor {
  public:
-  explicit FeatureExtractor(const HogRegressorParams& p) : p_(p), hog_(p.layout) {}
+  explicit FeatureExtractor(const HogRegressorParams& p)
+      : p_(p), hog_(p.layout), virtual_(virtual_camera_params(p.layout)) {}
 
   std::size_t size() const { return raw_feature_count(p_); }
 
-  // False when the crop has no valid reference range. `mirrored` may be null.
-  bool extract(const detail::DepthAccess& depth, const Camera& camera, const Box& box,
-               std::vector<float>& out, std::vector<float>* mirrored) const {
-    const Box window = crop_window(box, p_.layout);
-    const cv::Rect rect = window.to_rect(depth.width(), depth.height());
-    if (rect.empty()) return false;
-    const DepthFrame crop = range_crop(depth, camera.pinhole, rect);
+  // The bearing (degrees) of the ray the crop's angle is relative to, or nothing when the crop
+  // has no valid reference depth. `mirrored` may be null.
+  std::optional<double> extract(const DepthFrame& frame, const Camera& camera, const Box& box,
+                                std::vector<float>& out, std::vector<float>* mirrored) const {
+    const std::optional<Crop> c =
+        p_.virtual_camera ? virtual_crop_of(frame, camera, box) : range_crop_of(frame, camera, box);
+    if (!c) return std::nullopt;
     detail::WindowSample s;
-    if (!detail::sample_depth_window(detail::DepthAccess(crop),
-                                     {window.x - rect.x, window.y - rect.y, window.w, window.h},
-                                     p_.layout, s))
-      return false;
+    if (!detail::sample_depth_window(detail::DepthAccess(c->depth), c->window, p_.layout, s))
+      return std::nullopt;
     const std::vector<float> coarse = coarse_range(s);
-    // The box's metric size at the torso's range: side-on people are narrow.
-    const float size_m[2] = {static_cast<float>(box.w * s.reference_depth_m / camera.pinhole.fx),
-                             static_cast<float>(box.h * s.reference_depth_m / camera.pinhole.fy)};
+    // The box's metric size at the torso's depth: side-on people are narrow.
+    const float size_m[2] = {static_cast<float>(c->width_px * s.reference_depth_m / c->fx),
+                             static_cast<float>(c->height_px * s.reference_depth_m / c->fy)};
     assemble(s.image, coarse, size_m, out);
     if (mirrored) {
       cv::Mat flipped;
@@ -98,10 +138,47 @@ class FeatureExtractor {
       }
       assemble(flipped, coarse_m, size_m, *mirrored);
     }
-    return true;
+    return c->bearing_deg;
   }
 
  private:
+  // The fixed-aspect window of the source image in range, relative to the torso centre's ray.
+  std::optional<Crop> range_crop_of(const DepthFrame& frame, const Camera& camera,
+                                    const Box& box) const {
+    const Box window = crop_window(box, p_.layout);
+    const cv::Rect rect = window.to_rect(frame.width(), frame.height());
+    if (rect.empty()) return std::nullopt;
+    return Crop{range_crop(detail::DepthAccess(frame), camera.pinhole, rect),
+                {window.x - rect.x, window.y - rect.y, window.w, window.h},
+                box.w,
+                box.h,
+                camera.pinhole.fx,
+                camera.pinhole.fy,
+                bearing_deg(box, camera)};
+  }
+
+  // The box's virtual camera crop in depth along the virtual axis, its central window, relative
+  // to the virtual axis (docs/virtual-camera.md, "Plugging it into HogRegressor").
+  std::optional<Crop> virtual_crop_of(const DepthFrame& frame, const Camera& camera,
+                                      const Box& box) const {
+    const VirtualCamera vc = make_virtual_camera(camera, box, virtual_);
+    Crop c;
+    c.depth.depth = virtual_crop_depth(frame, vc, virtual_);
+    mark_outside_source(vc, c.depth.depth);
+    const double centre = 0.5 * (vc.size_px() - 1);
+    c.window =
+        Box::from_center(centre, centre, p_.layout.window_width_px, p_.layout.window_height_px);
+    // The box's extent through its centre in the crop (what the edge-midpoint fit fits).
+    const auto crop_of = [&](double u, double v) { return vc.to_crop(Eigen::Vector2d(u, v)); };
+    c.width_px = (crop_of(box.x + box.w, box.cy()) - crop_of(box.x, box.cy())).norm();
+    c.height_px = (crop_of(box.cx(), box.y + box.h) - crop_of(box.cx(), box.y)).norm();
+    c.fx = c.fy = vc.focal_px();
+    const Eigen::Vector3d axis_g =
+        camera.ground.ground_from_camera().linear() * vc.camera_from_virtual.col(2);
+    c.bearing_deg = rad2deg(std::atan2(axis_g.x(), axis_g.y()));
+    return c;
+  }
+
   void assemble(const cv::Mat& image, const std::vector<float>& coarse, const float* size_m,
                 std::vector<float>& out) const {
     hog_.compute(image, out);
@@ -156,6 +233,7 @@ class FeatureExtractor {
 
   HogRegressorParams p_;
   detail::HogComputer hog_;
+  VirtualCameraParams virtual_;
 };
 
 using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -247,12 +325,12 @@ class HogRegressorImpl final : public HogRegressor {
                                         std::to_string(camera.pinhole.height));
     if (box.empty()) return std::nullopt;
     std::vector<float> x;
-    if (!extractor_.extract(detail::DepthAccess(frame), camera, box, x, nullptr))
-      return std::nullopt;
+    const std::optional<double> bearing = extractor_.extract(frame, camera, box, x, nullptr);
+    if (!bearing) return std::nullopt;
     const auto [s, c] = predict(x);
     OrientationEstimate e;
     const double ray_relative = rad2deg(std::atan2(s, c));
-    e.orientation_deg = wrap_deg(ray_relative - bearing_deg(box, camera));
+    e.orientation_deg = wrap_deg(ray_relative - *bearing);
     const double r = std::min(1.0, std::hypot(s, c));
     e.std_deg = std::min(180.0, params_.std_at_unit_length_deg *
                                     std::pow(std::max(r, 1e-6), -params_.std_length_exponent));
@@ -273,7 +351,7 @@ class HogRegressorImpl final : public HogRegressor {
         .header("coarse_range_m", params_.coarse_range_m)
         .header("features", extractor_.size())
         .header("components", params_.components)
-        .header("target", "sin_cos_of_ray_relative_angle")
+        .header("target", params_.virtual_camera ? kVirtualTarget : kRangeTarget)
         .section("projection", projection_.text())
         .section("libsvm-sin", sin_text_)
         .section("libsvm-cos", cos_text_)
@@ -407,6 +485,8 @@ void HogRegressorParams::validate() const {
   require(coarse_rows > 0 && coarse_rows <= layout.window_height_px, "coarse_rows",
           "must be in 1..layout.window_height_px, got " + std::to_string(coarse_rows));
   require(positive(coarse_range_m), "coarse_range_m", "must be positive");
+  require(!virtual_camera || layout.window_width_px <= layout.window_height_px, "virtual_camera",
+          "needs layout.window_width_px <= layout.window_height_px (the square crop's side)");
   const int features = static_cast<int>(raw_feature_count(*this));
   require(components > 0 && components <= features, "components",
           "must be in 1.." + std::to_string(features) + ", got " + std::to_string(components));
@@ -443,13 +523,13 @@ std::unique_ptr<HogRegressor> HogRegressor::train(const HogRegressorParams& para
     if (t.boxes.size() != t.orientations_deg.size())
       throw BadInput(source, std::to_string(t.boxes.size()) + " boxes but " +
                                  std::to_string(t.orientations_deg.size()) + " orientations");
-    const detail::DepthAccess depth(t.frame);
     for (std::size_t k = 0; k < t.boxes.size(); ++k) {
+      if (t.boxes[k].empty()) continue;
       std::vector<float> f, m;
-      if (t.boxes[k].empty() ||
-          !extractor.extract(depth, t.camera, t.boxes[k], f, params.mirror ? &m : nullptr))
-        continue;
-      const double rel = wrap_deg(t.orientations_deg[k] + bearing_deg(t.boxes[k], t.camera));
+      const std::optional<double> bearing =
+          extractor.extract(t.frame, t.camera, t.boxes[k], f, params.mirror ? &m : nullptr);
+      if (!bearing) continue;
+      const double rel = wrap_deg(t.orientations_deg[k] + *bearing);
       x.push_back(std::move(f));
       r.push_back(rel);
       if (params.mirror) {
@@ -520,12 +600,14 @@ std::unique_ptr<HogRegressor> HogRegressor::load(const std::string& path,
   rd.values("components", p.components);
   std::string target;
   rd.values("target", target);
+  if (target != kRangeTarget && target != kVirtualTarget)
+    rd.fail("unknown target '" + target + "'");
+  p.virtual_camera = target == kVirtualTarget;
   try {
     p.validate();
   } catch (const InvalidParams& e) {
     rd.fail(std::string("feature layout: ") + e.what());
   }
-  if (target != "sin_cos_of_ray_relative_angle") rd.fail("unknown target '" + target + "'");
   if (features != raw_feature_count(p))
     rd.fail("header says " + std::to_string(features) + " features, the layout gives " +
             std::to_string(raw_feature_count(p)));
