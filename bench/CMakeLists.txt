@@ -6,6 +6,7 @@ add_executable(orient_bench
   scenario_bench.cpp
   sensor_bench.cpp
   virtual_camera_bench.cpp
+  stages_bench.cpp
 )
 target_link_libraries(orient_bench PRIVATE orient::sim benchmark::benchmark_main)
 orient_target_defaults(orient_bench)

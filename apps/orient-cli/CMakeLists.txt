@@ -18,6 +18,7 @@ add_executable(orient-cli
   eval_detect.cpp
   eval_common.cpp
   eval.cpp
+  bench.cpp
 )
 target_link_libraries(orient-cli PRIVATE orient_cli_common orient::sim fmt::fmt nlohmann_json::nlohmann_json)
 orient_target_defaults(orient-cli)

@@ -36,10 +36,14 @@ void register_detect(CLI::App& app, const GlobalOptions& g);
 /// `orient-cli eval-detect DIR [--json] [--peer-opencv]`: the same scored against labels.jsonl.
 void register_eval_detect(CLI::App& app, const GlobalOptions& g);
 
-/// `orient-cli run DIR [--out FILE] [--overlay DIR] [--video FILE]`: the whole pipeline (detect.cpp).
+/// `orient-cli run DIR [--out FILE] [--overlay DIR] [--video FILE] [--threads N]`: the whole
+/// pipeline (detect.cpp).
 void register_run(CLI::App& app, const GlobalOptions& g);
 
 /// `orient-cli eval DIR [--json] [--plots DIR]`: the whole pipeline scored against labels.jsonl.
 void register_eval(CLI::App& app, const GlobalOptions& g);
+
+/// `orient-cli bench DIR [--json] [--repeat N]`: per-stage median and p99 times, fps and memory.
+void register_bench(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace orient::cli

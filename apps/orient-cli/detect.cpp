@@ -2,12 +2,18 @@
 // orientation stages), and what the pipeline commands share: model paths, options, overlays.
 
 #include <CLI/CLI.hpp>
+#include <condition_variable>
 #include <cstdlib>
+#include <deque>
+#include <exception>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 #include <optional>
+#include <thread>
+#include <utility>
 
 #include "commands.hpp"
 #include "detect_run.hpp"
@@ -27,6 +33,77 @@ namespace orient::cli {
 namespace {
 
 namespace fs = std::filesystem;
+
+// A source's frames, read (PNG decoding) ahead on a thread of their own when asked, handed out
+// in reading order through a small bounded queue, so that decoding overlaps the pipeline's work
+// on the caller's thread. A read error reaches the caller at the frame where it happened, after
+// the frames before it, as with a plain read().
+class FrameReader {
+ public:
+  /// Frames held decoded ahead at most: enough to ride out one slow frame, little memory.
+  static constexpr std::size_t kQueueFrames = 4;
+
+  /// `read_ahead`: decode on a thread; otherwise read() reads the source directly. The source
+  /// must not be used by anybody else until the reader is gone.
+  FrameReader(DepthSource& source, bool read_ahead) : source_(source) {
+    if (read_ahead) worker_ = std::thread([this] { decode_ahead(); });
+  }
+  ~FrameReader() {
+    if (!worker_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    worker_.join();
+  }
+  FrameReader(const FrameReader&) = delete;
+  FrameReader& operator=(const FrameReader&) = delete;
+
+  /// As DepthSource::read.
+  bool read(DepthFrame& out) {
+    if (!worker_.joinable()) return source_.read(out);
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [this] { return !queue_.empty() || done_; });
+    if (queue_.empty()) {
+      if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+      return false;
+    }
+    out = std::move(queue_.front());
+    queue_.pop_front();
+    changed_.notify_all();
+    return true;
+  }
+
+ private:
+  void decode_ahead() {
+    std::exception_ptr error;
+    try {
+      for (DepthFrame frame; source_.read(frame); frame = DepthFrame{}) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(lock, [this] { return queue_.size() < kQueueFrames || stop_; });
+        if (stop_) return;
+        queue_.push_back(std::move(frame));
+        changed_.notify_all();
+      }
+    } catch (...) {
+      error = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    error_ = error;
+    done_ = true;
+    changed_.notify_all();
+  }
+
+  DepthSource& source_;
+  std::thread worker_;
+  std::mutex mutex_;
+  std::condition_variable changed_;  ///< a frame was queued or taken, or the worker ended
+  std::deque<DepthFrame> queue_;
+  std::exception_ptr error_;  ///< the read error that ended the worker
+  bool done_ = false;         ///< the worker has ended (end of the source or error_)
+  bool stop_ = false;         ///< the reader is being destroyed
+};
 
 }  // namespace
 
@@ -104,6 +181,7 @@ void register_pipeline_run(CLI::App& app, const GlobalOptions& g, const std::str
     std::string dir;
     std::string out = "-";
     std::string video;
+    int threads = 1;
     PipelineOptions pipeline;
   };
   auto o = std::make_shared<Options>();
@@ -112,6 +190,11 @@ void register_pipeline_run(CLI::App& app, const GlobalOptions& g, const std::str
   cmd->add_option("--out", o->out, "JSON Lines file to write ('-' = stdout)")
       ->capture_default_str();
   cmd->add_option("--video", o->video, "Also write the overlays as a video (MJPG .avi)");
+  cmd->add_option("--threads", o->threads,
+                  "Threads: with 2 or more, one decodes frames ahead while the pipeline runs on "
+                  "another (the output does not depend on it)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   add_pipeline_options(*cmd, o->pipeline, orientation);
   cmd->callback([o, &g, name, orientation] {
     // Colour frames only feed the face cue.
@@ -127,8 +210,9 @@ void register_pipeline_run(CLI::App& app, const GlobalOptions& g, const std::str
       if (!video->isOpened()) throw BadInput(o->video, "cannot open a video for writing");
     }
     Progress progress(name, source->size(), g);
+    FrameReader reader(*source, o->threads >= 2);
     DepthFrame frame;
-    while (source->read(frame)) {
+    while (reader.read(frame)) {
       const PipelineStep step = pipeline->process(frame);
       writer.write(step.result);
       if (!o->pipeline.overlay_dir.empty())

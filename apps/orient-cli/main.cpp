@@ -22,5 +22,6 @@ int main(int argc, char** argv) {
   orient::cli::register_eval_detect(app, g);
   orient::cli::register_run(app, g);
   orient::cli::register_eval(app, g);
+  orient::cli::register_bench(app, g);
   return orient::cli::run(app, argc, argv, std::cout, std::cerr);
 }
