@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages orient needs, and nothing when they are all present.
+# `install-deps.sh fuzz` adds clang and its libFuzzer runtime for scripts/fuzz.sh.
 set -euo pipefail
 packages=(
   g++ cmake make pkg-config
@@ -8,6 +9,7 @@ packages=(
   libopencv-objdetect-dev libopencv-video-dev libopencv-videoio-dev opencv-data
   libgtest-dev libgmock-dev libbenchmark-dev
 )
+[ "${1:-}" = fuzz ] && packages+=(clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Builds orient with warnings as errors and runs every test: a plain build, then the same tests
 # under AddressSanitizer + UndefinedBehaviorSanitizer, then a consumer project built against
-# the installed package (find_package(orient)).
+# the installed package (find_package(orient)), then every fuzz target for a few seconds on its
+# corpus (clang, libFuzzer; docs/reliability.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/install-deps.sh
+scripts/install-deps.sh fuzz
 jobs=$(nproc)
 
 echo "== build and test (Release, -Werror) ==" >&2
@@ -25,3 +26,6 @@ cmake --install build/test --prefix "$PWD/build/prefix" >/dev/null
 cmake -S tests/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/prefix" >/dev/null
 cmake --build build/consumer -j"$jobs"
 build/consumer/orient_consumer
+
+echo "== fuzz targets, ${FUZZ_SECONDS:-5} s each ==" >&2
+scripts/fuzz.sh "${FUZZ_SECONDS:-5}"

@@ -361,15 +361,19 @@ Yaml from_file_node(const cv::FileNode& n) {
   return y;
 }
 
-/// "(18): Key may not start with '-'" -> "YAML line 18: Key may not start with '-'".
-std::string opencv_parse_error(const cv::Exception& e) {
-  std::string where = e.func;
-  if (where.size() > 2 && where[0] == '(') {
-    const std::size_t close = where.find("):");
-    if (close != std::string::npos)
-      return "YAML line " + where.substr(1, close - 1) + ": " + trim(where.substr(close + 2));
+/// Whether the first key of the file starts its line, as in every file FileStorage writes.
+/// OpenCV 4.6's FileStorage never returns (an endless loop in persistence_yml.cpp) on a file
+/// whose first key is indented and a later, less indented key holds a block sequence, e.g.
+/// "%YAML:1.0\n n: 1\nd:\n- 1\n" (found by fuzz/camera_yaml.cpp), so such files skip it.
+bool first_key_unindented(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::string t = trim(line);
+    if (t.empty() || t[0] == '%' || t[0] == '#' || t == "---") continue;
+    return line[0] != ' ' && line[0] != '\t';
   }
-  return "cannot parse as OpenCV YAML: " + trim(e.err);
+  return true;
 }
 
 // ---- the camera from a YAML tree --------------------------------------------------------------
@@ -692,27 +696,25 @@ Camera read_camera_yaml(const std::string& path, double default_depth_scale) {
   const std::string text = read_text_file(path);
   const std::size_t first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos) throw BadInput(path, "empty file");
-  if (text.compare(first, 5, "%YAML") == 0) {
-    // The contract's form: read it the way OpenCV (and cv2 in Python) does.
-    std::string opencv_error;
+  // Only text the subset parser accepts reaches OpenCV: FileStorage 4.6 loops forever on some
+  // damaged files (fuzz/crashes/camera_yaml_opencv_hang*.yaml), and the subset parser's error
+  // names the line.
+  const Yaml root = YamlParser(text, path).parse();
+  if (text.compare(first, 5, "%YAML") == 0 && first_key_unindented(text)) {
+    // The contract's form: read it the way OpenCV (and cv2 in Python) does. A ROS file given a
+    // %YAML header may use what OpenCV's parser lacks ("---" markers, unindented block
+    // sequences); then the subset parser's reading stands.
     try {
       const cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
-      if (!fs.isOpened()) throw BadInput(path, "cannot parse as OpenCV YAML");
-      return camera_from_yaml(from_file_node(fs.root()), path, default_depth_scale);
-    } catch (const cv::Exception& e) {
-      opencv_error = opencv_parse_error(e);
+      if (fs.isOpened())
+        return camera_from_yaml(from_file_node(fs.root()), path, default_depth_scale);
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception&) {
+      // cv::Exception, or std::length_error that FileStorage lets out on some damaged files.
     }
-    // A ROS file given a %YAML header may still use what OpenCV's parser lacks ("---" markers,
-    // unindented block sequences): try the subset parser before reporting OpenCV's complaint.
-    Yaml root;
-    try {
-      root = YamlParser(text, path).parse();
-    } catch (const BadInput&) {
-      throw BadInput(path, opencv_error);
-    }
-    return camera_from_yaml(root, path, default_depth_scale);
   }
-  return camera_from_yaml(YamlParser(text, path).parse(), path, default_depth_scale);
+  return camera_from_yaml(root, path, default_depth_scale);
 }
 
 void write_camera_yaml(const std::string& path, const Camera& camera) {
