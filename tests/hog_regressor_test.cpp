@@ -45,6 +45,18 @@ std::vector<Sample> render(const std::string& scenario, std::uint64_t seed, int 
   return out;
 }
 
+// The samples as training frames, one labelled box each.
+OrientationFrameLoader loader_of(const std::vector<Sample>& samples) {
+  return [&samples](std::size_t i) {
+    OrientationTrainingFrame t;
+    t.frame = samples[i].frame;
+    t.camera = samples[i].camera;
+    t.boxes = {samples[i].box};
+    t.orientations_deg = {samples[i].alpha_deg};
+    return t;
+  };
+}
+
 // Two small models for the whole suite, on range crops and on virtual camera crops: the 288
 // frames of one static protocol (other subjects and rooms than the test sets'), people on the
 // optical axis only.
@@ -52,14 +64,7 @@ class HogRegressorTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     const std::vector<Sample> train = render("static", 101, 288);
-    const auto load = [&](std::size_t i) {
-      OrientationTrainingFrame t;
-      t.frame = train[i].frame;
-      t.camera = train[i].camera;
-      t.boxes = {train[i].box};
-      t.orientations_deg = {train[i].alpha_deg};
-      return t;
-    };
+    const OrientationFrameLoader load = loader_of(train);
     model_ = HogRegressor::train({}, train.size(), load).release();
     HogRegressorParams v;
     v.virtual_camera = true;
@@ -365,16 +370,7 @@ TEST(HogRegressorParams, ValidateNamesTheField) {
 
 TEST(HogRegressorTrain, RefusesTooFewBoxes) {
   const std::vector<Sample> few = render("continuous", 101, 3);
-  EXPECT_THROW(HogRegressor::train({}, few.size(),
-                                   [&](std::size_t i) {
-                                     OrientationTrainingFrame t;
-                                     t.frame = few[i].frame;
-                                     t.camera = few[i].camera;
-                                     t.boxes = {few[i].box};
-                                     t.orientations_deg = {few[i].alpha_deg};
-                                     return t;
-                                   }),
-               InvalidParams);
+  EXPECT_THROW(HogRegressor::train({}, few.size(), loader_of(few)), InvalidParams);
 }
 
 }  // namespace
