@@ -19,6 +19,7 @@
 #include "orient/pipeline.hpp"
 #include "orient/sim/scenario.hpp"
 #include "orient/tracker.hpp"
+#include "pipeline_loop.hpp"
 
 namespace {
 
@@ -125,24 +126,15 @@ struct ScenarioFrames {
   }
 };
 
-const std::string kModels = std::string(ORIENT_SOURCE_DIR) + "/models/";
-
 // Detector + tracker, or (orientation) the whole pipeline with the shipped regressor and the
 // orientation trackers (no face cue: these frames have no colour).
 void pipeline_on_scenario(benchmark::State& state, const std::string& name, bool orientation) {
   const ScenarioFrames& s = ScenarioFrames::get(name);
   PipelineParams params;
   params.use_face_cue = false;
-  const auto pipeline = Pipeline::create(
-      params, s.camera, DetectorModel::load(kModels + "detector.model"),
-      orientation ? load_orientation_model(kModels + "orientation.model") : nullptr);
-  std::size_t i = 0, persons = 0;
-  for (auto _ : state) {
-    const DepthFrame& f = s.frames[i++ % s.frames.size()];
-    persons += pipeline->process(f).result.persons.size();
-  }
-  state.counters["persons/frame"] =
-      static_cast<double>(persons) / static_cast<double>(state.iterations());
+  bench::run_pipeline(state, s.camera, s.frames, params,
+                      orientation ? load_orientation_model(bench::kModels + "orientation.model")
+                                  : nullptr);
 }
 BENCHMARK_CAPTURE(pipeline_on_scenario, detect_track_walk_square, std::string("walk-square"), false)
     ->Unit(benchmark::kMillisecond);

@@ -30,13 +30,14 @@
 #include "orient/sim/scene.hpp"
 #include "orient/sim/sensor.hpp"
 #include "orient/tracker.hpp"
+#include "pipeline_loop.hpp"
 
 namespace {
 
 using namespace orient;
 namespace fs = std::filesystem;
 
-const std::string kModels = std::string(ORIENT_SOURCE_DIR) + "/models/";
+using bench::kModels;
 
 // Frames 60-89 of walk-square (seed 5: one walker in view by then, Kinect v1 noise) through a
 // width x height camera with the 640x480 Kinect's field of view (f = 525 px x width / 640).
@@ -126,22 +127,13 @@ std::shared_ptr<const OrientationRegressor> shipped_regressor() {
   return r;
 }
 
-// The whole pipeline over `frames`, cycled with the clock running on (tracks carry over).
+// The whole pipeline over `frames` without the face cue, with the shipped regressor.
 void run_pipeline(benchmark::State& state, const Camera& camera,
                   const std::vector<DepthFrame>& frames, const HogDepthDetectorParams& detector) {
   PipelineParams params;
   params.detector = detector;
   params.use_face_cue = false;
-  const auto pipeline = Pipeline::create(
-      params, camera, DetectorModel::load(kModels + "detector.model"), shipped_regressor());
-  std::size_t i = 0, persons = 0;
-  for (auto _ : state) {
-    DepthFrame f = frames[i % frames.size()];
-    f.timestamp_s = static_cast<double>(i++) / 30.0;
-    persons += pipeline->process(f).result.persons.size();
-  }
-  state.counters["persons/frame"] =
-      static_cast<double>(persons) / static_cast<double>(state.iterations());
+  bench::run_pipeline(state, camera, frames, params, shipped_regressor());
 }
 
 std::vector<DepthFrame> depth_of(const std::vector<sim::SimFrame>& frames) {
