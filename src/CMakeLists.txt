@@ -22,6 +22,7 @@ add_library(orient
   detector/svm_model.cpp
   tracker/assignment.cpp
   tracker/box_tracker.cpp
+  tracker/world_tracker.cpp
   tracker/position.cpp
   orientation/contours.cpp
   orientation/profile_regressor.cpp

@@ -81,6 +81,36 @@ TEST(CliRun, EvalScoresAndDrawsThePlots) {
   EXPECT_TRUE(fs::is_regular_file(plots / "orientation.png"));
 }
 
+TEST(CliRun, WithCameraPosesRunAndEvalWorkInTheWorldFrame) {
+  TempDir tmp;
+  const fs::path ds = tmp.path() / "moving";
+  CliRun r = run_cli(tmp.path(), {"--quiet", "synth", "--scenario", "moving-camera", "--frames",
+                                  "40", "--seed", "43", "--out", ds.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path out = tmp.path() / "run.jsonl", plain = tmp.path() / "plain.jsonl";
+  r = run_cli(tmp.path(), {"--quiet", "run", ds.string(), "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  int persons = 0;
+  for (const FrameResult& f : read_results(out.string()))
+    for (const PersonEstimate& p : f.persons) {
+      ++persons;
+      EXPECT_TRUE(p.world_position_m.has_value()) << "frame " << f.frame;
+      EXPECT_EQ(p.world_yaw_deg.has_value(), p.orientation_deg.has_value()) << "frame " << f.frame;
+    }
+  EXPECT_GE(persons, 30);
+  r = run_cli(tmp.path(), {"--quiet", "run", ds.string(), "--out", plain.string(), "--ignore-poses"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const FrameResult& f : read_results(plain.string()))
+    for (const PersonEstimate& p : f.persons) EXPECT_FALSE(p.world_position_m.has_value());
+  r = run_cli(tmp.path(), {"--quiet", "eval", ds.string(), "--json", "--plots", ""});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["world_position"]["pairs"].get<int>(), 20);
+  EXPECT_LT(j["world_position"]["mean_error_m"].get<double>(), 0.1);
+  EXPECT_GT(j["world_yaw"]["matched"].get<int>(), 20);
+  EXPECT_GT(j["walking_direction"]["truths"].get<int>(), 0);
+}
+
 TEST(CliRun, BadModelsAndFoldersAreNamed) {
   TempDir tmp;
   const fs::path ds = walk_folder(tmp.path(), 3);

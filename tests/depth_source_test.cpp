@@ -298,13 +298,38 @@ TEST(DatasetFolder, RoundTripThroughWriterSourceAndLabels) {
     EXPECT_NEAR(f.metres_at(0, 0), w.depth.at<float>(0, 0), 0.5 * cam.depth_scale + 1e-6);
     EXPECT_EQ(f.metres_at(4, 3), 0.0f);
     EXPECT_EQ(cv::norm(f.colour, w.colour, cv::NORM_INF), 0.0);
-    ASSERT_EQ(f.world_from_camera.has_value(), w.world_from_camera.has_value());
-    if (w.world_from_camera) {
-      EXPECT_TRUE(f.world_from_camera->isApprox(*w.world_from_camera, 1e-14));
-    }
+    // Frame 3's lost pose is interpolated between frames 2 and 10 (by timestamp, slerp): with
+    // pose_for's steady turn and drive that is exactly pose_for(3).
+    ASSERT_TRUE(f.world_from_camera.has_value());
+    EXPECT_TRUE(f.world_from_camera->isApprox(w.world_from_camera ? *w.world_from_camera : pose_for(3),
+                                              w.world_from_camera ? 1e-14 : 1e-9));
   }
+  EXPECT_EQ(src->info().interpolated_poses, 1u);
   EXPECT_FALSE(src->read(f));
   EXPECT_EQ(read_labels(src->info().labels_path), labels);
+}
+
+TEST(DatasetFolder, PosesAreHeldBeforeTheFirstAndAfterTheLastPosedFrame) {
+  TempDir dir;
+  const fs::path out = dir.path() / "ds";
+  {
+    DatasetWriter w(out.string(), small_camera(), false, /*write_poses=*/true);
+    for (const std::int64_t n : {0, 1, 2, 3}) {
+      DepthFrame f;
+      f.number = n;
+      f.timestamp_s = 0.1 * static_cast<double>(n);
+      f.depth = units_for(n);
+      if (n == 1) f.world_from_camera = pose_for(n);
+      w.write(f);
+    }
+  }
+  const auto src = open_depth_source(out.string(), false);
+  EXPECT_EQ(src->info().interpolated_poses, 3u);
+  DepthFrame f;
+  while (src->read(f)) {
+    ASSERT_TRUE(f.world_from_camera.has_value()) << "frame " << f.number;
+    EXPECT_TRUE(f.world_from_camera->isApprox(pose_for(1), 1e-14)) << "frame " << f.number;
+  }
 }
 
 TEST(DatasetFolder, WithoutFramesCsvTimestampsComeFromFps) {

@@ -131,6 +131,8 @@ void add_pipeline_options(CLI::App& cmd, PipelineOptions& o, bool orientation) {
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
   cmd.add_option("--overlay", o.overlay_dir, "Write a PNG per frame with the persons to this folder");
+  cmd.add_flag("!--ignore-poses", o.use_poses,
+               "Filter people in the camera's ground frame even when frames carry camera poses");
   if (!orientation) return;
   cmd.add_option("--orientation-model", o.orientation_model,
                  "Orientation model (default: orientation.model, found like the detector's)");
@@ -143,6 +145,7 @@ std::unique_ptr<Pipeline> make_pipeline(PipelineOptions& o, const Camera& camera
   PipelineParams p;
   p.detector.search = o.search == "multiscale" ? SearchMode::multiscale : SearchMode::depth_guided;
   p.tracker.min_hits = o.min_hits;
+  p.use_poses = o.use_poses;
   p.use_face_cue = orientation && o.face_cue;
   std::shared_ptr<const OrientationRegressor> regressor;
   if (orientation) {

@@ -29,6 +29,7 @@ struct PipelineOptions {
   std::string search = "depth";   ///< "depth" or "multiscale"
   int min_hits = BoxTrackerParams{}.min_hits;
   bool face_cue = true;     ///< use the Haar face cue on colour frames
+  bool use_poses = true;    ///< filter people in W when frames carry camera poses
   std::string overlay_dir;  ///< empty = no overlay PNGs
 };
 

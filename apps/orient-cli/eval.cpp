@@ -16,11 +16,14 @@
 #include "detect_run.hpp"
 #include "eval_common.hpp"
 #include "orient/angles.hpp"
+#include "orient/dataset.hpp"
 #include "orient/depth_source.hpp"
 #include "orient/draw.hpp"
 #include "orient/error.hpp"
 #include "orient/evaluation.hpp"
 #include "orient/labels.hpp"
+#include "orient/orientation_tracker.hpp"
+#include "orient/world_tracker.hpp"
 
 namespace orient::cli {
 namespace {
@@ -50,6 +53,37 @@ void print_orientation(const std::string& title, const OrientationMetrics& m) {
             << fmt::format("  flips > 135 deg: {:.2f} %\n", 100.0 * m.flip_rate);
 }
 
+// Every labelled person's true floor velocity at each frame where they have labelled positions
+// 0.1 s before and after: in W when the labels have world positions, else in G. Timestamps from
+// frames.csv when it has them, else frame number / fps.
+std::map<std::pair<std::int64_t, int>, Eigen::Vector2d> truth_velocities(
+    const std::map<std::int64_t, FrameLabel>& labels, const std::string& dir, double fps) {
+  std::map<std::int64_t, double> time;
+  if (const fs::path csv = fs::path(dir) / "frames.csv"; fs::exists(csv))
+    for (const FrameInfo& f : read_frames_csv(csv.string()).frames)
+      if (f.timestamp_s) time[f.frame] = *f.timestamp_s;
+  const auto time_of = [&](std::int64_t frame) {
+    const auto it = time.find(frame);
+    return it != time.end() ? it->second : static_cast<double>(frame) / fps;
+  };
+  std::map<int, std::map<std::int64_t, Eigen::Vector2d>> tracks;  // id -> frame -> floor (x, y)
+  for (const auto& [frame, label] : labels)
+    for (const PersonLabel& p : label.persons) {
+      const std::optional<Eigen::Vector3d>& xyz = p.world_position_m ? p.world_position_m : p.position_m;
+      if (xyz) tracks[p.id][frame] = xyz->head<2>();
+    }
+  const auto half = std::max<std::int64_t>(1, std::lround(0.1 * fps));
+  std::map<std::pair<std::int64_t, int>, Eigen::Vector2d> out;
+  for (const auto& [id, positions] : tracks)
+    for (const auto& [frame, xy] : positions) {
+      const auto before = positions.find(frame - half), after = positions.find(frame + half);
+      if (before == positions.end() || after == positions.end()) continue;
+      const double dt = time_of(frame + half) - time_of(frame - half);
+      if (dt > 0.0) out[{frame, id}] = (after->second - before->second) / dt;
+    }
+  return out;
+}
+
 void write_png(const fs::path& path, const cv::Mat& image) {
   if (!cv::imwrite(path.string(), image)) throw BadInput(path.string(), "cannot write the PNG");
 }
@@ -67,7 +101,10 @@ EvalReport evaluate_folder(const std::string& dir, PipelineOptions& options,
   const auto pipeline = make_pipeline(options, camera, true);
   const EvalScope scope;
   DetectionEvaluator detection;
-  OrientationEvaluator fused, measured;
+  OrientationEvaluator fused, measured, walking, world_yaw;
+  const auto velocities = truth_velocities(labels, dir, camera.fps);
+  const double min_speed = OrientationTrackerParams{}.min_speed_mps;
+  double world_error_sum = 0.0;
   EvalReport r;
   // Per ground-truth id: (frame, truth), (frame, fused), (frame, measured) for the plot.
   std::map<int, std::array<std::vector<std::pair<double, double>>, 3>> series;
@@ -103,6 +140,24 @@ EvalReport evaluate_folder(const std::string& dir, PipelineOptions& options,
           ++r.face_flips;
           r.face_flips_wrong += abs_diff_deg(*p->measured_orientation_deg, *alpha) > 90.0;
         }
+        const PersonLabel& truth = label->second.persons[t];
+        if (p && p->world_position_m && truth.world_position_m) {
+          ++r.world_pairs;
+          world_error_sum += (p->world_position_m->head<2>() - truth.world_position_m->head<2>()).norm();
+        }
+        if (truth.world_yaw_deg) world_yaw.add(*truth.world_yaw_deg, p ? p->world_yaw_deg : std::nullopt);
+        // The truth velocity is in W when the labels have world positions: so is the estimate then.
+        const auto v = velocities.find({frame.number, truth.id});
+        if (truth.walking.value_or(false) && v != velocities.end() && v->second.norm() >= min_speed &&
+            (!truth.world_position_m || frame.world_from_camera)) {
+          const double heading =
+              truth.world_position_m
+                  ? ground_heading_in_world_deg(world_from_ground(*frame.world_from_camera, camera.ground))
+                  : 0.0;
+          std::optional<double> estimate;
+          if (p && p->walking_direction_deg) estimate = wrap_deg(*p->walking_direction_deg + heading);
+          walking.add(rad2deg(std::atan2(v->second.x(), -v->second.y())), estimate);
+        }
         fused.add(*alpha, p ? p->orientation_deg : std::nullopt);
         measured.add(*alpha, p ? p->measured_orientation_deg : std::nullopt);
         auto& s = series[truths[t].id];
@@ -119,6 +174,9 @@ EvalReport evaluate_folder(const std::string& dir, PipelineOptions& options,
   r.detection = detection.metrics();
   r.fused = fused.metrics();
   r.measured = measured.metrics();
+  r.walking = walking.metrics();
+  r.world_yaw = world_yaw.metrics();
+  if (r.world_pairs) r.mean_world_error_m = world_error_sum / static_cast<double>(r.world_pairs);
   const double n = static_cast<double>(r.frames);
   r.mean_ms.detector_ms /= n;
   r.mean_ms.tracker_ms /= n;
@@ -156,6 +214,12 @@ void print_report(const EvalReport& r, const PipelineOptions& options) {
   print_metrics("detection (reported persons, IoU >= 0.5):", r.detection, false, true);
   print_orientation("orientation (tracked and fused):", r.fused);
   print_orientation("orientation (this frame's regressor output):", r.measured);
+  if (r.walking.truths) print_orientation("walking direction (people walking):", r.walking);
+  if (r.world_yaw.truths) {
+    print_orientation("world yaw psi_W (tracked and fused):", r.world_yaw);
+    std::cout << fmt::format("  world position:  mean {:.1f} cm (floor x, y in W; {} matches)\n",
+                             100.0 * r.mean_world_error_m, r.world_pairs);
+  }
   const PipelineTimings& t = r.mean_ms;
   std::cout << fmt::format(
       "time:            {:.3f} ms/frame (detector {:.3f}, tracker {:.3f}, orientation {:.3f}), "
@@ -200,6 +264,11 @@ void register_eval(CLI::App& app, const GlobalOptions& g) {
         {"detection", metrics_json(r.detection, false)},
         {"orientation", orientation_json(r.fused)},
         {"measured_orientation", orientation_json(r.measured)},
+        {"walking_direction", orientation_json(r.walking)},
+        {"world_yaw", orientation_json(r.world_yaw)},
+        {"world_position",
+         {{"pairs", r.world_pairs},
+          {"mean_error_m", r.world_pairs ? nlohmann::json(r.mean_world_error_m) : nlohmann::json()}}},
         {"ms_per_frame",
          {{"detector", t.detector_ms},
           {"tracker", t.tracker_ms},

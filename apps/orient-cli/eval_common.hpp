@@ -40,6 +40,15 @@ struct EvalReport {
   DetectionMetrics detection;  ///< reported persons (confirmed tracks)
   OrientationMetrics fused;    ///< the tracked and fused orientation
   OrientationMetrics measured;  ///< each frame's regressor output
+  /// The walking direction theta of matched people labelled walking at >= the orientation
+  /// tracker's min_speed_mps (truth:
+  /// their labelled positions' velocity over +-0.1 s, in W when the labels have world positions,
+  /// else in G), and psi_W of matched people with a labelled world yaw.
+  OrientationMetrics walking;
+  OrientationMetrics world_yaw;
+  /// Floor (x, y) distance between estimated and labelled world positions of matched people.
+  std::size_t world_pairs = 0;
+  double mean_world_error_m = 0.0;
   PipelineTimings mean_ms;     ///< per frame
   /// Matched person-frames whose regressor angle the face cue turned by 180 degrees, and how
   /// many of those turns made it wrong (more than 90 degrees from the truth).

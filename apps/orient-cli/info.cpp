@@ -188,7 +188,10 @@ void print_text(const Summary& s, std::ostream& out) {
                        ? (info.kind == DepthSourceKind::kTumRgbd ? "depth.txt" : "frames.csv")
                        : fmt::format("frame number / {} fps", s.camera.fps)));
   line("colour", info.has_colour ? "yes" : "no");
-  line("poses", info.has_poses ? fmt::format("yes, {} of {} frames", s.frames_with_pose, n) : "no");
+  line("poses", info.has_poses ? fmt::format("yes, {} of {} frames ({} interpolated from their "
+                                             "neighbours)",
+                                             s.frames_with_pose, n, info.interpolated_poses)
+                               : "no");
   if (!s.labels) {
     line("labels", "none (no labels.jsonl)");
     return;
@@ -256,6 +259,7 @@ Json to_json(const Summary& s) {
   j["colour"] = info.has_colour;
   j["poses"] = info.has_poses;
   j["frames_with_pose"] = s.frames_with_pose;
+  j["interpolated_poses"] = info.interpolated_poses;
   if (!s.labels) {
     j["labels"] = nullptr;
     return j;

@@ -30,6 +30,8 @@ void register_synth(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--sensor", o->sensor,
                   "Depth sensor model (default kinect1; train: kinect1/tof/stereo by shard)")
       ->check(CLI::IsMember({"ideal", "kinect1", "tof", "stereo"}));
+  cmd->add_flag("--still-camera", o->scenario.still_camera,
+                "moving-camera: keep the camera at its first pose (the same people, a still camera)");
   cmd->add_flag("--rgb", o->scenario.colour, "Also write the registered colour frames to rgb/");
   cmd->add_option("--views", o->scenario.views, "Calibrated cameras around one scene (view-K/)")
       ->check(CLI::Range(1, 16))

@@ -54,7 +54,12 @@ struct DepthSourceInfo {
   std::vector<std::int64_t> frame_numbers;  ///< every frame, in reading order (increasing)
   bool has_colour = false;      ///< frames carry colour (a colour folder exists and read_colour)
   bool has_poses = false;       ///< the source has camera poses (frames.csv pose columns, TUM
-                                ///< groundtruth.txt); a frame may still lack one
+                                ///< groundtruth.txt)
+  /// Frames without a pose of their own in a source with poses: each gets one interpolated
+  /// between the nearest earlier and later frames with a pose (translation linearly, rotation
+  /// by slerp, by timestamp), or before the first or after the last such frame the nearest pose
+  /// held, so that a gap in the robot's localisation never makes people jump.
+  std::size_t interpolated_poses = 0;
   bool has_timestamps = false;  ///< timestamps come from the files (else frame number / fps)
   std::string labels_path;      ///< the folder's labels.jsonl when it exists, else empty
 };

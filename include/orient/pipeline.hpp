@@ -15,6 +15,7 @@
 #include "orient/orientation_tracker.hpp"
 #include "orient/results.hpp"
 #include "orient/tracker.hpp"
+#include "orient/world_tracker.hpp"
 
 namespace orient {
 
@@ -33,6 +34,15 @@ struct PipelineParams {
   /// a regressor angle pointing away (|alpha| > 90) is turned by 180 degrees.
   bool use_face_cue = true;
   FaceCueParams face;
+  /// With camera poses (DepthFrame::world_from_camera), each person's position is filtered in
+  /// the world frame W (orient/world_tracker.hpp) and their orientation and walking direction
+  /// are tracked and fused in W, free of the camera's ego-motion (002 section 3.4); the output
+  /// adds world_position_m and world_yaw_deg, and position_m, orientation_deg and
+  /// walking_direction_deg are those of W brought back into this frame's G. A frame without a
+  /// pose after frames with one holds the latest pose. false: poses are ignored and everything
+  /// is filtered in G, as without poses (the image-frame baseline).
+  bool use_poses = true;
+  WorldTrackerParams world;
   /// Throws InvalidParams naming the field.
   void validate() const;
 };
@@ -51,6 +61,9 @@ struct PipelineStep {
   std::vector<Detection> detections;  ///< the detector's raw output
   /// Track ids whose regressor angle the face cue turned by 180 degrees this frame.
   std::vector<int> face_flipped;
+  /// This frame's timestamp is earlier than the previous frame's: a new recording, so every
+  /// person was forgotten before it.
+  bool restarted = false;
   PipelineTimings timings;
 };
 

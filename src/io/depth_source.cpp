@@ -28,6 +28,41 @@ struct Entry {
   std::optional<Eigen::Isometry3d> pose;
 };
 
+// Gives frames without a pose of their own one from their neighbours in time (the whole list is
+// known, so a gap is bridged rather than held): translation linear, rotation slerp, by
+// timestamp; before the first or after the last posed frame the nearest pose is held. Counts
+// them into `info`.
+void fill_missing_poses(std::vector<Entry>& entries, DepthSourceInfo& info) {
+  if (!info.has_poses) return;
+  std::vector<std::size_t> posed;
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    if (entries[i].pose) posed.push_back(i);
+  if (posed.empty()) return;
+  auto next = posed.begin();
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    if (entries[i].pose) {
+      ++next;
+      continue;
+    }
+    ++info.interpolated_poses;
+    if (next == posed.begin() || next == posed.end()) {
+      entries[i].pose = entries[next == posed.begin() ? posed.front() : posed.back()].pose;
+      continue;
+    }
+    const Entry& a = entries[*(next - 1)];
+    const Entry& b = entries[*next];
+    const double span = b.timestamp_s - a.timestamp_s;
+    const double f = span > 0.0 ? std::clamp((entries[i].timestamp_s - a.timestamp_s) / span, 0.0, 1.0)
+                                : 0.0;
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear() = Eigen::Quaterniond(a.pose->linear())
+                     .slerp(f, Eigen::Quaterniond(b.pose->linear()))
+                     .toRotationMatrix();
+    t.translation() = (1.0 - f) * a.pose->translation() + f * b.pose->translation();
+    entries[i].pose = t;
+  }
+}
+
 class FolderDepthSource final : public DepthSource {
  public:
   FolderDepthSource(Camera camera, DepthSourceInfo info, std::vector<Entry> entries)
@@ -169,6 +204,7 @@ std::unique_ptr<DepthSource> open_dataset_folder(const fs::path& root,
     entries.push_back(std::move(e));
   }
   if (is_file(root / "labels.jsonl")) info.labels_path = str(root / "labels.jsonl");
+  fill_missing_poses(entries, info);
   return std::make_unique<FolderDepthSource>(std::move(camera), std::move(info),
                                              std::move(entries));
 }
@@ -301,6 +337,7 @@ std::unique_ptr<DepthSource> open_tum(const fs::path& root, const DepthSourcePar
     entries.push_back(std::move(e));
   }
   if (is_file(root / "labels.jsonl")) info.labels_path = str(root / "labels.jsonl");
+  fill_missing_poses(entries, info);
   return std::make_unique<FolderDepthSource>(std::move(camera), std::move(info),
                                              std::move(entries));
 }

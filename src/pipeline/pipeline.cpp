@@ -9,6 +9,7 @@
 
 #include "orient/angles.hpp"
 #include "orient/error.hpp"
+#include "orient/position.hpp"
 #include "orient/hog_regressor.hpp"
 #include "orient/profile_regressor.hpp"
 
@@ -34,6 +35,13 @@ class PipelineImpl final : public Pipeline {
   PipelineStep process(const DepthFrame& frame) override {
     const auto start = std::chrono::steady_clock::now();
     PipelineStep step;
+    if (last_timestamp_s_ && frame.timestamp_s < *last_timestamp_s_) {
+      reset();
+      step.restarted = true;
+    }
+    last_timestamp_s_ = frame.timestamp_s;
+    if (p_.use_poses && frame.world_from_camera)
+      world_from_ground_ = world_from_ground(*frame.world_from_camera, camera_.ground);
     auto t0 = start;
     step.detections = detector_->detect(frame, camera_);
     step.timings.detector_ms = ms_since(t0);
@@ -42,20 +50,16 @@ class PipelineImpl final : public Pipeline {
     step.timings.tracker_ms = ms_since(t0);
     t0 = std::chrono::steady_clock::now();
 
-    std::map<int, std::unique_ptr<OrientationTracker>> alive;
+    std::map<int, PersonFilters> alive;
     step.result.frame = frame.number;
     step.result.timestamp_s = frame.timestamp_s;
     for (const Track& t : tracks) {
-      std::unique_ptr<OrientationTracker> filter;
-      if (regressor_) {
-        auto it = orientation_.find(t.id);
-        filter = it != orientation_.end() ? std::move(it->second)
-                                          : OrientationTracker::create(p_.orientation);
-      }
-      if (t.confirmed) step.result.persons.push_back(person(t, frame, filter.get(), step));
-      if (filter) alive.emplace(t.id, std::move(filter));
+      auto it = filters_.find(t.id);
+      PersonFilters f = it != filters_.end() ? std::move(it->second) : new_filters();
+      if (t.confirmed) step.result.persons.push_back(person(t, frame, f, step));
+      alive.emplace(t.id, std::move(f));
     }
-    orientation_ = std::move(alive);  // a track's filter goes with the track
+    filters_ = std::move(alive);  // a track's filters go with the track
     step.timings.orientation_ms = ms_since(t0);
     step.timings.total_ms = ms_since(start);
     return step;
@@ -63,12 +67,26 @@ class PipelineImpl final : public Pipeline {
 
   void reset() override {
     tracker_->reset();
-    orientation_.clear();
+    filters_.clear();
+    world_from_ground_.reset();
+    last_timestamp_s_.reset();
   }
 
  private:
-  // `filter` is null without a regressor: box and position only.
-  PersonEstimate person(const Track& t, const DepthFrame& frame, OrientationTracker* filter,
+  // One person's filters beyond the box tracker's; orientation is null without a regressor,
+  // world null until the frames carry poses.
+  struct PersonFilters {
+    std::unique_ptr<OrientationTracker> orientation;
+    std::unique_ptr<WorldTracker> world;
+  };
+
+  PersonFilters new_filters() const {
+    PersonFilters f;
+    if (regressor_) f.orientation = OrientationTracker::create(p_.orientation);
+    return f;
+  }
+
+  PersonEstimate person(const Track& t, const DepthFrame& frame, PersonFilters& f,
                         PipelineStep& step) const {
     PersonEstimate out;
     out.track_id = t.id;
@@ -76,34 +94,58 @@ class PipelineImpl final : public Pipeline {
     out.bbox = t.box;
     out.position_m = t.position_m;
     out.speed_mps = t.velocity_mps.head<2>().norm();
-    if (!filter) return out;
+    const Detection* seen =
+        t.detection >= 0 ? &step.detections[static_cast<std::size_t>(t.detection)] : nullptr;
+
+    // The floor frame the person's motion is filtered in: G, or W with camera poses.
+    Eigen::Vector2d floor_position = t.position_m.head<2>();
+    double heading_deg = 0.0;  // G's x axis in the floor frame
+    if (world_from_ground_) {
+      if (!f.world) f.world = WorldTracker::create(p_.world);
+      std::optional<Eigen::Vector3d> measured_w;
+      if (seen)
+        measured_w = *world_from_ground_ *
+                     torso_centre_g(seen->box, seen->depth_m, camera_, p_.tracker.position);
+      if (const std::optional<WorldState> w = f.world->update(frame.timestamp_s, measured_w)) {
+        out.world_position_m = w->position_m;
+        out.position_m = world_from_ground_->inverse() * w->position_m;
+        out.speed_mps = w->velocity_mps.head<2>().norm();
+        floor_position = w->position_m.head<2>();
+        heading_deg = ground_heading_in_world_deg(*world_from_ground_);
+      }
+    }
+    if (!f.orientation) return out;
+
     std::optional<OrientationEstimate> measured;
     // The regressor looks at this frame's detection, not the filtered box: the filter lags a
     // person who moves or turns, and a crop off the body reads the wrong way. A coasting track
     // has nothing new to look at.
-    if (t.detection >= 0) {
-      const Box& seen = step.detections[static_cast<std::size_t>(t.detection)].box;
-      measured = regressor_->estimate(frame, camera_, seen);
-    }
+    if (seen) measured = regressor_->estimate(frame, camera_, seen->box);
     if (measured && face_ && std::abs(measured->orientation_deg) > 90.0) {
       // Depth alone confuses facing the camera with facing away; a face settles it.
-      const std::optional<bool> facing =
-          face_->facing_camera(frame, step.detections[static_cast<std::size_t>(t.detection)].box);
+      const std::optional<bool> facing = face_->facing_camera(frame, seen->box);
       if (facing && *facing) {
         measured->orientation_deg = wrap_deg(measured->orientation_deg + 180.0);
         step.face_flipped.push_back(t.id);
       }
     }
-    // The walking direction from the track's positions over 0.2 s (000 Eqs. 5-6), not from the
+    if (measured) measured->orientation_deg = wrap_deg(measured->orientation_deg + heading_deg);
+    // The walking direction from the person's positions over 0.2 s (000 Eqs. 5-6), not from the
     // box filter's rates: those under-read the depth rate of a person walking diagonally away
     // (walk-diamond: theta 16 deg off on average, fused MAAE 13.4 deg; from positions 10.7).
     const OrientationState s =
-        filter->update(frame.timestamp_s, measured, t.position_m.head<2>(), std::nullopt);
-    out.orientation_deg = s.orientation_deg;
+        f.orientation->update(frame.timestamp_s, measured, floor_position, std::nullopt);
+    const auto to_ground = [&](const std::optional<double>& a) -> std::optional<double> {
+      if (!a) return std::nullopt;
+      return wrap_deg(*a - heading_deg);
+    };
+    out.orientation_deg = to_ground(s.orientation_deg);
     out.orientation_std_deg = s.std_deg;
-    out.measured_orientation_deg = s.measured_orientation_deg;
-    out.walking_direction_deg = s.walking_direction_deg;
+    out.measured_orientation_deg = to_ground(s.measured_orientation_deg);
+    out.walking_direction_deg = to_ground(s.walking_direction_deg);
     out.speed_mps = s.speed_mps;
+    if (out.world_position_m && s.orientation_deg)
+      out.world_yaw_deg = wrap_deg(*s.orientation_deg - 90.0);  // psi_W = alpha_W - 90
     return out;
   }
 
@@ -113,7 +155,10 @@ class PipelineImpl final : public Pipeline {
   std::unique_ptr<HogDepthDetector> detector_;
   std::unique_ptr<BoxTracker> tracker_;
   std::unique_ptr<FaceCue> face_;
-  std::map<int, std::unique_ptr<OrientationTracker>> orientation_;
+  std::map<int, PersonFilters> filters_;
+  /// T_W_G of the latest frame with a pose (held through frames without one).
+  std::optional<Eigen::Isometry3d> world_from_ground_;
+  std::optional<double> last_timestamp_s_;
 };
 
 }  // namespace
@@ -135,6 +180,7 @@ void PipelineParams::validate() const {
   tracker.validate();
   orientation.validate();
   if (use_face_cue) face.validate();
+  world.validate();
 }
 
 std::unique_ptr<Pipeline> Pipeline::create(const PipelineParams& params, const Camera& camera,

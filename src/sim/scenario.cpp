@@ -271,7 +271,7 @@ Script multi_person_script(std::uint64_t seed, double fps) {
 }
 
 // A robot driving and turning (translation <= 1 m/s, yaw rate <= 60 deg/s) among people.
-Script moving_camera_script(std::uint64_t seed, double fps) {
+Script moving_camera_script(std::uint64_t seed, double fps, bool still) {
   std::mt19937_64 rng(mix(seed, 6));
   const Eigen::Vector2d lo(-1.5, 1.8), hi(1.5, 4.5);
   const Cast cast = make_cast(seed, 2, lo, hi);
@@ -286,6 +286,7 @@ Script moving_camera_script(std::uint64_t seed, double fps) {
     const double t = i / fps, w = 2.0 * kPi;
     Snapshot snap;
     snap.persons = cast_at(cast, t);
+    if (still) return snap;  // the rig's pose at t = 0: G = W
     // Rig yaw is measured from W's +y (the rig starts looking along +y, where G = W).
     snap.world_from_rig = planar_pose(ax * std::sin(w * t / px), ay * std::sin(w * t / py),
                                       yaw_amp * std::sin(w * t / yaw_period));
@@ -402,7 +403,7 @@ Script make_script(const ScenarioParams& p) {
   if (n == "walk-square") return pattern_walk_script(p.seed, false, p.fps);
   if (n == "walk-diamond") return pattern_walk_script(p.seed, true, p.fps);
   if (n == "multi-person") return multi_person_script(p.seed, p.fps);
-  if (n == "moving-camera") return moving_camera_script(p.seed, p.fps);
+  if (n == "moving-camera") return moving_camera_script(p.seed, p.fps, p.still_camera);
   if (n == "gestures") return gestures_script(p.seed);
   if (n == "negatives") return negatives_script();
   return train_script(p.seed, p.pinhole);
@@ -624,6 +625,8 @@ void ScenarioParams::validate() const {
   }
   if (frames < 0) throw InvalidParams("frames must be >= 0 (0 = the scenario's own length)");
   if (views < 1 || views > 16) throw InvalidParams("views must be in 1..16");
+  if (still_camera && name != "moving-camera")
+    throw InvalidParams("still_camera applies to the moving-camera scenario only, not '" + name + "'");
   if (!(fps > 0.0 && std::isfinite(fps))) throw InvalidParams("fps must be positive");
   if (!(depth_scale > 0.0 && std::isfinite(depth_scale)))
     throw InvalidParams("depth_scale must be positive");

@@ -34,6 +34,9 @@ struct ScenarioParams {
   double depth_scale = 0.001;  ///< metres per depth unit of the written 16-bit PNGs
   double fps = 30.0;
   int views = 1;  ///< calibrated cameras looking at one scene (multi-view)
+  /// moving-camera only: the rig stays at its first pose while the people do exactly as with
+  /// the moving rig (the still-camera reference for the same scenes).
+  bool still_camera = false;
   /// Throws InvalidParams naming the field (unknown name, frames < 0, views < 1, ...).
   void validate() const;
 };
