@@ -96,6 +96,27 @@ TEST(BoxTracker, PredictsThroughMissedDetectionsAndDropsTheTrackLater) {
   EXPECT_FALSE(tracker->target());
 }
 
+TEST(BoxTracker, ADetectedTrackReportsItsDetectionsBoxAndACoastingOneItsPrediction) {
+  const Camera cam = synth::camera(640, 480);
+  for (const bool report : {true, false}) {
+    BoxTrackerParams p;
+    p.report_detection_box = report;
+    const auto tracker = BoxTracker::create(p, cam);
+    std::mt19937 rng(4);
+    Detection d;
+    for (int k = 0; k < 20; ++k) {
+      d = person_at(cam, -0.8 + 0.8 * k * kDt, 2.5, 3.0, &rng);
+      const Track t = tracker->update({d}, k * kDt).at(0);
+      if (k > 0) {
+        EXPECT_EQ(t.box == d.box, report) << "frame " << k << ": the filter smooths";
+      }
+    }
+    const Track coasting = tracker->update({}, 20 * kDt).at(0);
+    EXPECT_FALSE(coasting.box == d.box);
+    EXPECT_GT(coasting.box.cx(), d.box.cx()) << "predicted on to the right";
+  }
+}
+
 TEST(BoxTracker, WithTheFrameACoastingTrackEndsWhenItsPlaceIsEmpty) {
   const Camera cam = synth::camera(640, 480);
   synth::Scene with_person, empty, occluded;

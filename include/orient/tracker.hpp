@@ -72,6 +72,12 @@ struct BoxTrackerParams {
   /// reported twice.
   double supersede_iou = 0.3;
 
+  /// A track that a detection updated this frame reports the detection's box, not the
+  /// filtered one: the filter lags a person who walks or turns and a camera that turns, and a
+  /// lagging box is a false positive at IoU 0.5 (docs/results.md). A coasting track reports its
+  /// prediction; the position and rates always come from the filter.
+  bool report_detection_box = true;
+
   /// How the tracks' positions are computed from box and distance.
   PositionParams position;
 
@@ -82,7 +88,9 @@ struct BoxTrackerParams {
 /// One tracked person.
 struct Track {
   int id = 0;            ///< stable over the track's life, never reused by one tracker
-  Box box;               ///< the filtered (or, while missed, predicted) upper-body box, pixels
+  /// The upper-body box, pixels: this update's detection's (report_detection_box) or the
+  /// filtered one; the prediction while missed.
+  Box box;
   double depth_m = 0.0;  ///< d_c: the nearest torso surface's distance along the optical axis, m
   /// Torso centre in G (torso_centre_g of box and depth_m), metres.
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();

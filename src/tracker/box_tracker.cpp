@@ -103,7 +103,7 @@ class BoxTrackerImpl final : public BoxTracker {
       }
     tracks_ = std::move(kept);
 
-    publish();
+    publish(detections);
     return published_;
   }
 
@@ -226,12 +226,14 @@ class BoxTrackerImpl final : public BoxTracker {
     return torso_centre_g(box_of(x), std::max(kMinDepthM, x(kDc)), camera_, p_.position);
   }
 
-  void publish() {
+  void publish(const std::vector<Detection>& detections) {
     published_.clear();
     for (Internal& t : tracks_) {
       const Eigen::VectorXd& x = t.kf.state();
       Track& out = t.track;
-      out.box = box_of(x);
+      out.box = p_.report_detection_box && out.detection >= 0
+                    ? detections[static_cast<std::size_t>(out.detection)].box
+                    : box_of(x);
       out.depth_m = std::max(kMinDepthM, x(kDc));
       out.position_m = position_of(x);
       // G's velocity through the (non-linear) box-and-depth-to-G map, by central differences.
