@@ -51,7 +51,7 @@ TEST(CliBench, DecodingAheadGivesByteIdenticalJsonl) {
   EXPECT_EQ(run_jsonl(tmp.path(), ds, 4), one);
 }
 
-TEST(CliBench, AnUnreadableFrameIsNamedWithEitherThreadCount) {
+TEST(CliBench, AnUnreadableFrameIsSkippedWithEitherThreadCount) {
   TempDir tmp;
   const fs::path ds = walk_folder(tmp.path());
   const fs::path bad = ds / "depth" / "000030.png";
@@ -62,9 +62,12 @@ TEST(CliBench, AnUnreadableFrameIsNamedWithEitherThreadCount) {
         run_cli(tmp.path(), {"--quiet", "run", ds.string(), "--threads", threads, "--out",
                              out.string()});
     EXPECT_EQ(r.code, 3) << threads;
-    EXPECT_NE(r.err.find(bad.string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(bad.string() + ": not a PNG file; frame skipped"), std::string::npos)
+        << r.err;
     const std::string jsonl = read_file(out);
-    EXPECT_EQ(std::count(jsonl.begin(), jsonl.end(), '\n'), 30) << "the frames before it";
+    EXPECT_EQ(std::count(jsonl.begin(), jsonl.end(), '\n'), kFrames - 1)
+        << "the frames before and after it";
+    EXPECT_NE(jsonl.find("{\"frame\": 31,"), std::string::npos) << jsonl;
   }
 }
 

@@ -1,6 +1,8 @@
 // orient-cli bench: the whole pipeline's speed and memory over a folder, stage by stage. The
 // frames are decoded once up front (that time is its own stage), then the pipeline runs over
 // them from decoded frame to JSONL record (formatted, not written), as often as --repeat says.
+// Every record is checked (formatting refuses NaN and out-of-range values, and the track ids),
+// so that a long run (scripts/soak.sh) is also a check of the outputs.
 
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -14,6 +16,7 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -60,6 +63,16 @@ double quantile(std::vector<double> v, double q) {
   const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
+}
+
+// What format_result_line does not check and a long run must keep: track ids positive and
+// unique within the frame. Throws std::logic_error (an internal error: exit 1) otherwise.
+void check_track_ids(const FrameResult& r) {
+  std::vector<int> ids;
+  for (const PersonEstimate& p : r.persons) ids.push_back(p.track_id);
+  std::sort(ids.begin(), ids.end());
+  if ((!ids.empty() && ids.front() <= 0) || std::adjacent_find(ids.begin(), ids.end()) != ids.end())
+    throw std::logic_error(fmt::format("frame {}: track ids not positive and unique", r.frame));
 }
 
 // The stages timed per frame: the pipeline's own timings, the JSONL record, the whole (wall
@@ -138,6 +151,7 @@ void register_bench(CLI::App& app, const GlobalOptions& g) {
         const std::string line = format_result_line(step.result);
         const auto t2 = Clock::now();
         const double cpu2 = thread_cpu_ms();
+        check_track_ids(step.result);
         persons += step.result.persons.size();
         samples[kDetect][n] = step.timings.detector_ms;
         samples[kTrack][n] = step.timings.tracker_ms;

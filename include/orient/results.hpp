@@ -60,26 +60,30 @@ FrameResult parse_result_line(const std::string& line, const std::string& source
 /// Throws BadInput(path, ...) when the file cannot be read and for any bad line.
 std::vector<FrameResult> read_results(const std::string& path);
 
-/// Writes FrameResults as JSON Lines, flushing every line so that a killed run leaves only
-/// complete lines. Not copyable; one writer per file.
+/// Writes FrameResults as JSON Lines. Each line goes to the file in one write(2) (retried until
+/// complete), so a killed run leaves only complete lines; a failed write cuts the file back to
+/// the last complete line before it throws, so the file always reads back with read_results.
+/// Not copyable; one writer per file.
 class ResultWriter {
  public:
   /// Creates (truncates) `path`; "-" writes to stdout. Throws BadInput(path, ...) when the file
   /// cannot be created.
   explicit ResultWriter(const std::string& path);
+  ~ResultWriter();
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
 
-  /// Appends one line and flushes. Throws BadInput as format_result_line does, and
-  /// BadInput(path, ...) when the write fails (disk full, closed pipe).
+  /// Appends one line. Throws BadInput as format_result_line does (nothing written), and
+  /// BadInput(path, ...) when the write fails (disk full, file size limit, closed pipe); the
+  /// file then holds the lines before it (cut back where it can be: not on a pipe or device).
   void write(const FrameResult& result);
   const std::string& path() const { return path_; }
   std::size_t lines_written() const { return lines_; }
 
  private:
   std::string path_;
-  std::ofstream file_;
-  std::ostream* out_ = nullptr;  ///< &file_, or std::cout for "-"
+  int fd_ = -1;             ///< the file's descriptor, or 1 (stdout, not closed) for "-"
+  std::uint64_t bytes_ = 0;  ///< bytes of complete lines written
   std::size_t lines_ = 0;
 };
 

@@ -1,8 +1,11 @@
 #include "orient/results.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
-#include <iostream>
+#include <fstream>
 #include <limits>
 #include <string>
 
@@ -157,19 +160,36 @@ std::vector<FrameResult> read_results(const std::string& path) {
 
 ResultWriter::ResultWriter(const std::string& path) : path_(path) {
   if (path == "-") {
-    out_ = &std::cout;
+    fd_ = STDOUT_FILENO;
     return;
   }
-  file_.open(path, std::ios::binary | std::ios::trunc);
-  if (!file_) throw BadInput(path, std::string("cannot create file: ") + std::strerror(errno));
-  out_ = &file_;
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd_ < 0) throw BadInput(path, std::string("cannot create file: ") + std::strerror(errno));
+}
+
+ResultWriter::~ResultWriter() {
+  if (fd_ != STDOUT_FILENO) ::close(fd_);
 }
 
 void ResultWriter::write(const FrameResult& result) {
-  const std::string line = format_result_line(result);
-  *out_ << line << '\n';
-  out_->flush();
-  if (!*out_) throw BadInput(path_, "write failed after " + std::to_string(lines_) + " lines");
+  const std::string line = format_result_line(result) + '\n';
+  std::size_t done = 0;
+  while (done < line.size()) {
+    const ssize_t n = ::write(fd_, line.data() + done, line.size() - done);
+    if (n > 0) {
+      done += static_cast<std::size_t>(n);
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    const int error = n < 0 ? errno : ENOSPC;  // 0 bytes written: nothing more fits
+    // A partial line would make the file unreadable: cut it (fails harmlessly on pipes and
+    // devices, where nothing can be taken back).
+    if (done > 0 && ::ftruncate(fd_, static_cast<off_t>(bytes_)) == 0)
+      ::lseek(fd_, static_cast<off_t>(bytes_), SEEK_SET);
+    throw BadInput(path_, "write failed after " + std::to_string(lines_) +
+                              " lines: " + std::strerror(error));
+  }
+  bytes_ += line.size();
   ++lines_;
 }
 
