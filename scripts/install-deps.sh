@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(
   g++ cmake make pkg-config
-  libeigen3-dev libfmt-dev libsvm-dev liblinear-dev libcli11-dev nlohmann-json3-dev
+  libeigen3-dev libfmt-dev libsvm-dev liblinear-dev libcli11-dev nlohmann-json3-dev zlib1g-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libopencv-objdetect-dev libopencv-video-dev libopencv-videoio-dev opencv-data
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -42,7 +42,8 @@ target_include_directories(orient PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(orient
   PUBLIC Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE libsvm::libsvm liblinear::liblinear fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  PRIVATE libsvm::libsvm liblinear::liblinear fmt::fmt ZLIB::ZLIB
+          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 orient_target_defaults(orient)
 
 # The simulator: a library of its own so robot code need not link it.

@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <utility>
+#include <zlib.h>
 
 #include "orient/error.hpp"
 
@@ -498,23 +499,6 @@ Camera camera_from_yaml(const Yaml& root, const std::string& path, double defaul
 // Checked before decoding: libpng reports a truncated or damaged file by printing to stderr, and
 // the IHDR alone tells what kind of image a wrong file is.
 
-constexpr std::array<std::uint32_t, 256> make_crc_table() {
-  std::array<std::uint32_t, 256> t{};
-  for (std::uint32_t n = 0; n < 256; ++n) {
-    std::uint32_t c = n;
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[n] = c;
-  }
-  return t;
-}
-constexpr std::array<std::uint32_t, 256> kCrcTable = make_crc_table();
-
-std::uint32_t crc32(const unsigned char* p, std::size_t n) {
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < n; ++i) c = kCrcTable[(c ^ p[i]) & 0xFFu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
-
 std::uint32_t be32(const unsigned char* p) {
   return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
          std::uint32_t{p[3]};
@@ -558,9 +542,14 @@ std::vector<unsigned char> read_binary_file(const std::string& path) {
   if (fs::is_directory(st)) throw BadInput(path, "is a folder, expected a PNG file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw BadInput(path, std::string("cannot open file: ") + std::strerror(errno));
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
-  if (in.bad()) throw BadInput(path, "read error");
+  // One sized read: a byte-by-byte stream iterator costs ~0.4 ms on a 640x480 depth PNG.
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size < 0) throw BadInput(path, "cannot tell the file's size");
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
+  in.read(reinterpret_cast<char*>(bytes.data()), size);
+  if (in.gcount() != size) throw BadInput(path, "read error: the file shrank while being read");
   return bytes;
 }
 
@@ -583,7 +572,7 @@ PngHeader check_png(const std::string& path, const std::vector<unsigned char>& b
       throw BadInput(path, fmt::format("truncated PNG: the file ends inside its {} chunk (after "
                                        "{} bytes)",
                                        type, b.size()));
-    if (crc32(&b[pos + 4], len + 4) != be32(&b[pos + 8 + len]))
+    if (::crc32(0L, &b[pos + 4], len + 4) != be32(&b[pos + 8 + len]))
       throw BadInput(
           path, fmt::format("corrupt PNG: checksum error in its {} chunk at byte {}", type, pos));
     if (first) {
