@@ -52,16 +52,19 @@ bool sample_depth_window(const DepthAccess& depth, const Box& window, const HogD
                          WindowSample& out) {
   const int nw = layout.window_width_px, nh = layout.window_height_px;
   out.depth_m.resize(static_cast<std::size_t>(nw) * nh);
+  // Columns outside the image read kOutsideImage as -1 here.
   std::vector<int> cols(static_cast<std::size_t>(nw));
-  for (int i = 0; i < nw; ++i) cols[i] = sample_index(window.x, window.w, i, nw);
+  for (int i = 0; i < nw; ++i) {
+    const int x = sample_index(window.x, window.w, i, nw);
+    cols[i] = x >= 0 && x < depth.width() ? x : -1;
+  }
   for (int j = 0; j < nh; ++j) {
     const int y = sample_index(window.y, window.h, j, nh);
     float* row = &out.depth_m[static_cast<std::size_t>(j) * nw];
-    const bool row_inside = y >= 0 && y < depth.height();
-    for (int i = 0; i < nw; ++i) {
-      const int x = cols[i];
-      row[i] = row_inside && x >= 0 && x < depth.width() ? depth.at_unchecked(x, y) : kOutsideImage;
-    }
+    if (y < 0 || y >= depth.height())
+      std::fill(row, row + nw, kOutsideImage);
+    else
+      depth.sample_row(y, cols.data(), nw, kOutsideImage, row);
   }
 
   // z_ref: median valid depth of the central region (the chest of an upper-body window).
@@ -89,13 +92,16 @@ bool sample_depth_window(const DepthAccess& depth, const Box& window, const HogD
   for (int j = 0; j < nh; ++j) {
     const float* d = &out.depth_m[static_cast<std::size_t>(j) * nw];
     std::uint8_t* v = out.image.ptr<std::uint8_t>(j);
+    bool holes = false;
     for (int i = 0; i < nw; ++i) {
       if (d[i] == kOutsideImage || d[i] > far_m)
         v[i] = background;
       else if (d[i] > 0.0f)
         v[i] = level(128.0 + layout.depth_gain_per_m * (z_ref - d[i]));
+      else
+        holes |= d[i] == 0.0f;
     }
-    fill_row_holes(v, d, nw, background, out.fill);
+    if (holes) fill_row_holes(v, d, nw, background, out.fill);
   }
   return true;
 }

@@ -2,8 +2,10 @@
 // Internal: reading depth in metres from a validated frame, and the window sampler the detector
 // and the trainer share (normalise_depth_window is its public face).
 
+#include <cmath>
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
+#include <utility>
 #include <vector>
 
 #include "orient/box.hpp"
@@ -13,26 +15,56 @@
 namespace orient::detail {
 
 /// Metres at a pixel of a validated CV_16UC1 or CV_32FC1 frame; 0 (no reading) outside it.
+/// A range view reads a rectangle of the frame as range instead (see the second constructor).
 class DepthAccess {
  public:
   explicit DepthAccess(const DepthFrame& frame)
       : mat_(frame.depth),
         scale_(static_cast<float>(frame.depth_scale)),
         is_u16_(frame.depth.type() == CV_16UC1) {}
+  /// The pixels of `roi` (inside the frame; its corner becomes (0, 0)) as range, the distance
+  /// from the optical centre: depth x sqrt(1 + row2[y] + col2[x]), with the squared ray slopes
+  /// row2 (roi.height) and col2 (roi.width). Computed per pixel read, so that a window sampler
+  /// pays for the pixels it samples instead of the whole rectangle.
+  DepthAccess(const DepthFrame& frame, const cv::Rect& roi, std::vector<float> row2,
+              std::vector<float> col2)
+      : mat_(frame.depth(roi)),
+        scale_(static_cast<float>(frame.depth_scale)),
+        is_u16_(frame.depth.type() == CV_16UC1),
+        row2_(std::move(row2)),
+        col2_(std::move(col2)) {}
   int width() const { return mat_.cols; }
   int height() const { return mat_.rows; }
   bool inside(int x, int y) const { return x >= 0 && y >= 0 && x < mat_.cols && y < mat_.rows; }
   /// No bounds check: (x, y) must be inside.
   float at_unchecked(int x, int y) const {
-    return is_u16_ ? static_cast<float>(mat_.ptr<std::uint16_t>(y)[x]) * scale_
-                   : mat_.ptr<float>(y)[x];
+    return to_range(is_u16_ ? static_cast<float>(mat_.ptr<std::uint16_t>(y)[x]) * scale_
+                            : mat_.ptr<float>(y)[x],
+                    x, y);
   }
   float at(int x, int y) const { return inside(x, y) ? at_unchecked(x, y) : 0.0f; }
+  /// out[i] = at_unchecked(cols[i], y) for i < n, or `outside` where cols[i] < 0; row y must be
+  /// inside. The row's type and address are looked up once (the window sampler's inner loop).
+  void sample_row(int y, const int* cols, int n, float outside, float* out) const {
+    const auto copy = [&](const auto* row, float scale) {
+      for (int i = 0; i < n; ++i)
+        out[i] = cols[i] < 0 ? outside : to_range(row[cols[i]] * scale, cols[i], y);
+    };
+    if (is_u16_)
+      copy(mat_.ptr<std::uint16_t>(y), scale_);
+    else
+      copy(mat_.ptr<float>(y), 1.0f);
+  }
 
  private:
+  float to_range(float d, int x, int y) const {
+    return col2_.empty() ? d : d * std::sqrt(1.0f + row2_[y] + col2_[x]);
+  }
+
   cv::Mat mat_;
   float scale_;
   bool is_u16_;
+  std::vector<float> row2_, col2_;  ///< empty unless a range view
 };
 
 /// Marks a window sample that falls outside the image (holes inside it are 0).

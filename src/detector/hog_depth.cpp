@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -36,24 +37,25 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
   std::vector<Detection> detect(const DepthFrame& frame, const Camera& camera) const override {
     detail::check_frame(frame, camera);
     const detail::DepthAccess depth(frame);
+    const Scored all = score(depth, camera);
     std::vector<Detection> found;
-    for (const Detection& d : score(depth, camera))
+    for (const Detection& d : all.windows)
       if (d.score >= params_.score_threshold) found.push_back(d);
     found = non_max_suppression(std::move(found), params_.nms_iou);
-    detail::WindowSample sample;
     const Box image{0.0, 0.0, static_cast<double>(depth.width()),
                     static_cast<double>(depth.height())};
     const BoxRegression& regression = model_.box_regression();
-    std::vector<float> features;
     for (Detection& d : found) {
-      if (params_.refine_width) d.box = narrow_to_silhouette(depth, d.box, sample);
+      // The window's own sample and features, from scoring (same window, same frame).
+      const WindowExtras& x = all.extras[all.index_of(d.window)];
+      if (params_.refine_width && x.silhouette) {
+        const double px = d.window.w / params_.layout.window_width_px;
+        const auto [first, last] = *x.silhouette;
+        d.box = {d.window.x + first * px, d.window.y, (last - first + 1) * px, d.window.h};
+      }
       // A window may reach beyond the border for a person it cuts; the box is what is seen.
       d.box = intersect(d.box, image);
-      if (!regression.empty() &&
-          detail::sample_depth_window(depth, d.window, params_.layout, sample)) {
-        hog_.compute(sample.image, features);
-        d.box = intersect(regression.apply(features, d.box), image);
-      }
+      if (!regression.empty()) d.box = intersect(regression.apply(x.features, d.box), image);
       if (const auto z = detail::torso_surface_depth(depth, camera, d.box, params_.position))
         d.depth_m = *z;
     }
@@ -63,14 +65,35 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
   std::vector<Detection> score_windows(const DepthFrame& frame,
                                        const Camera& camera) const override {
     detail::check_frame(frame, camera);
-    return score(detail::DepthAccess(frame), camera);
+    return score(detail::DepthAccess(frame), camera).windows;
   }
 
   const HogDepthDetectorParams& params() const override { return params_; }
   const DetectorModel& model() const override { return model_; }
 
  private:
-  std::vector<Detection> score(const detail::DepthAccess& depth, const Camera& camera) const {
+  // What detect() needs of a scored window besides its score: its HOG features (for the box
+  // regression) and its silhouette's columns (for refine_width), kept so that the winners are
+  // not sampled and described a second time.
+  struct WindowExtras {
+    std::vector<float> features;
+    std::optional<std::pair<int, int>> silhouette;
+  };
+
+  // Scored windows in scoring order, with their extras at the same index.
+  struct Scored {
+    std::vector<Detection> windows;
+    std::vector<WindowExtras> extras;
+    // Equal windows have equal samples and features, so the first one serves.
+    std::size_t index_of(const Box& window) const {
+      return static_cast<std::size_t>(
+          std::find_if(windows.begin(), windows.end(),
+                       [&](const Detection& d) { return d.window == window; }) -
+          windows.begin());
+    }
+  };
+
+  Scored score(const detail::DepthAccess& depth, const Camera& camera) const {
     Scorer scorer(*this, depth, camera);
     if (params_.search == SearchMode::depth_guided) {
       for (const detail::WindowGroup& g : detail::depth_guided_windows(depth, camera, params_)) {
@@ -86,7 +109,7 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
     return std::move(scorer.scored);
   }
 
-  // Scores windows into `scored`, reusing one sample and one feature buffer.
+  // Scores windows into `scored`, reusing one sample buffer.
   struct Scorer {
     Scorer(const HogDepthDetectorImpl& detector, const detail::DepthAccess& frame_depth,
            const Camera& camera)
@@ -102,9 +125,12 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
         if (body_m < p.min_body_height_m / 1.25 || body_m > p.max_body_height_m * 1.25)
           return std::nullopt;
       }
-      det.hog_.compute(sample.image, features);
-      const double s = det.model_.score(features);
-      scored.push_back({w, s, z, w});
+      WindowExtras x;
+      det.hog_.compute(sample.image, x.features);
+      const double s = det.model_.score(x.features);
+      if (p.refine_width) x.silhouette = det.silhouette_columns(sample);
+      scored.windows.push_back({w, s, z, w});
+      scored.extras.push_back(std::move(x));
       return s;
     }
 
@@ -112,14 +138,12 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
     const detail::DepthAccess& depth;
     double fy;
     detail::WindowSample sample;
-    std::vector<float> features;
-    std::vector<Detection> scored;
+    Scored scored;
   };
 
-  // The window is as wide as a frontal upper body with margin; the box should hug the person.
-  Box narrow_to_silhouette(const detail::DepthAccess& depth, const Box& window,
-                           detail::WindowSample& sample) const {
-    if (!detail::sample_depth_window(depth, window, params_.layout, sample)) return window;
+  // The window is as wide as a frontal upper body with margin; the box should hug the person:
+  // the first and last window columns that are the person's, or nothing when too few are.
+  std::optional<std::pair<int, int>> silhouette_columns(const detail::WindowSample& sample) const {
     const int nw = params_.layout.window_width_px, nh = params_.layout.window_height_px;
     const int j0 = static_cast<int>(kBandTopRel * nh), j1 = static_cast<int>(kBandBottomRel * nh);
     const double z = sample.reference_depth_m;
@@ -135,9 +159,8 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
         last = i;
       }
     }
-    if (first < 0 || last - first + 1 < kMinWidthRel * nw) return window;
-    const double px = window.w / nw;
-    return {window.x + first * px, window.y, (last - first + 1) * px, window.h};
+    if (first < 0 || last - first + 1 < kMinWidthRel * nw) return std::nullopt;
+    return std::make_pair(first, last);
   }
 
   HogDepthDetectorParams params_;

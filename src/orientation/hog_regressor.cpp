@@ -89,11 +89,11 @@ void mark_outside_source(const VirtualCamera& vc, cv::Mat& depth) {
   }
 }
 
-// The depth image the features are computed from, the layout window to sample in it, the box's
+// The depth (or range) image the features are sampled from, the layout window in it, the box's
 // extent in it (pixels, with the focal lengths that make them metres at 1 m) and the bearing of
 // the ray the SVRs' angle is relative to.
 struct Crop {
-  DepthFrame depth;
+  detail::DepthAccess depth;
   Box window;
   double width_px = 0.0, height_px = 0.0, fx = 1.0, fy = 1.0;
   double bearing_deg = 0.0;
@@ -120,7 +120,7 @@ class FeatureExtractor {
         p_.virtual_camera ? virtual_crop_of(frame, camera, box) : range_crop_of(frame, camera, box);
     if (!c) return std::nullopt;
     detail::WindowSample s;
-    if (!detail::sample_depth_window(detail::DepthAccess(c->depth), c->window, p_.layout, s))
+    if (!detail::sample_depth_window(c->depth, c->window, p_.layout, s))
       return std::nullopt;
     const std::vector<float> coarse = coarse_range(s);
     // The box's metric size at the torso's depth: side-on people are narrow.
@@ -148,7 +148,7 @@ class FeatureExtractor {
     const Box window = crop_window(box, p_.layout);
     const cv::Rect rect = window.to_rect(frame.width(), frame.height());
     if (rect.empty()) return std::nullopt;
-    return Crop{range_crop(detail::DepthAccess(frame), camera.pinhole, rect),
+    return Crop{range_crop(frame, camera.pinhole, rect),
                 {window.x - rect.x, window.y - rect.y, window.w, window.h},
                 box.w,
                 box.h,
@@ -162,9 +162,10 @@ class FeatureExtractor {
   std::optional<Crop> virtual_crop_of(const DepthFrame& frame, const Camera& camera,
                                       const Box& box) const {
     const VirtualCamera vc = make_virtual_camera(camera, box, virtual_);
-    Crop c;
-    c.depth.depth = virtual_crop_depth(frame, vc, virtual_);
-    mark_outside_source(vc, c.depth.depth);
+    DepthFrame crop;
+    crop.depth = virtual_crop_depth(frame, vc, virtual_);
+    mark_outside_source(vc, crop.depth);
+    Crop c{detail::DepthAccess(crop), {}};
     const double centre = 0.5 * (vc.size_px() - 1);
     c.window =
         Box::from_center(centre, centre, p_.layout.window_width_px, p_.layout.window_height_px);
@@ -190,20 +191,15 @@ class FeatureExtractor {
   // depth along the optical axis: a surface facing the ray through it is flat in range wherever
   // it is in the image, while in depth it tilts by the ray's angle. So the crop of an off-axis
   // person looks like that of a person on the axis with the same ray-relative angle.
-  static DepthFrame range_crop(const detail::DepthAccess& depth, const PinholeCamera& k,
-                               const cv::Rect& rect) {
-    DepthFrame crop;
-    crop.depth.create(rect.height, rect.width, CV_32FC1);
-    std::vector<float> col2(static_cast<std::size_t>(rect.width));
-    for (int i = 0; i < rect.width; ++i)
-      col2[i] = static_cast<float>(std::pow((rect.x + i - k.cx) / k.fx, 2));
-    for (int j = 0; j < rect.height; ++j) {
-      const float row2 = static_cast<float>(std::pow((rect.y + j - k.cy) / k.fy, 2));
-      float* out = crop.depth.ptr<float>(j);
-      for (int i = 0; i < rect.width; ++i)
-        out[i] = depth.at_unchecked(rect.x + i, rect.y + j) * std::sqrt(1.0f + row2 + col2[i]);
-    }
-    return crop;
+  static detail::DepthAccess range_crop(const DepthFrame& frame, const PinholeCamera& k,
+                                        const cv::Rect& rect) {
+    const auto slopes2 = [](int first, int n, double c, double f) {
+      std::vector<float> out(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i) out[i] = static_cast<float>(std::pow((first + i - c) / f, 2));
+      return out;
+    };
+    return detail::DepthAccess(frame, rect, slopes2(rect.y, rect.height, k.cy, k.fy),
+                               slopes2(rect.x, rect.width, k.cx, k.fx));
   }
 
   // The crop's range samples (WindowSample::depth_m holds range here) averaged per coarse cell,
