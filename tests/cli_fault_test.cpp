@@ -23,6 +23,7 @@
 #include "orient/results.hpp"
 #include "orient/sim/scenario.hpp"
 #include "support/cli_run.hpp"
+#include "support/diamond_walk.hpp"
 #include "support/temp_dir.hpp"
 
 namespace orient {
@@ -239,11 +240,7 @@ TEST(CliFault, ATruncatedDetectorModelIsNamed) {
 // Determinism below the CLI: two pipelines built from the same models give exactly equal
 // results on the same frames (no hidden state shared between instances, no randomness).
 TEST(Determinism, TwoPipelinesGiveEqualResults) {
-  sim::ScenarioParams p;
-  p.name = "walk-diamond";
-  p.seed = 26;
-  p.frames = 60;
-  const auto scenario = sim::Scenario::create(p);
+  const auto scenario = test_support::diamond_walk(60);
   const auto make = [&] {
     return Pipeline::create({}, scenario->camera(),
                             DetectorModel::load(kModels + "detector.model"),

@@ -10,6 +10,7 @@
 #include "orient/angles.hpp"
 #include "orient/error.hpp"
 #include "orient/sim/scenario.hpp"
+#include "support/diamond_walk.hpp"
 #include "support/temp_dir.hpp"
 
 namespace orient {
@@ -20,13 +21,7 @@ const std::string kModels = std::string(ORIENT_SOURCE_DIR) + "/models/";
 // The diamond walk over 150 frames (the path's timing scales with the length); with this seed
 // its walker, 1.1 m away at first, is found from about frame 22 on.
 constexpr int kFirst = 25;
-std::unique_ptr<sim::Scenario> walk() {
-  sim::ScenarioParams p;
-  p.name = "walk-diamond";
-  p.seed = 26;
-  p.frames = 150;
-  return sim::Scenario::create(p);
-}
+std::unique_ptr<sim::Scenario> walk() { return test_support::diamond_walk(150); }
 
 TEST(Pipeline, TracksAndOrientsTheWalker) {
   const auto scenario = walk();

@@ -21,6 +21,7 @@
 #include "orient/sim/body.hpp"
 #include "orient/sim/render.hpp"
 #include "orient/sim/scenario.hpp"
+#include "support/diamond_walk.hpp"
 #include "orient/sim/sensor.hpp"
 #include "support/temp_dir.hpp"
 
@@ -206,11 +207,7 @@ TEST(Robustness, DepthAtTheSixteenBitMaximum) {
 }
 
 TEST(Robustness, NanAndInfInFloatDepth) {
-  sim::ScenarioParams params;
-  params.name = "walk-diamond";
-  params.seed = 26;
-  params.frames = 150;
-  const auto scenario = sim::Scenario::create(params);
+  const auto scenario = test_support::diamond_walk(150);
   const Camera& camera = scenario->camera();
   const auto pipeline = make_pipeline(camera);
   std::mt19937 rng(5);
