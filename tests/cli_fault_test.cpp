@@ -21,7 +21,6 @@
 
 #include "orient/pipeline.hpp"
 #include "orient/results.hpp"
-#include "orient/sim/scenario.hpp"
 #include "support/cli_run.hpp"
 #include "support/diamond_walk.hpp"
 #include "support/temp_dir.hpp"
