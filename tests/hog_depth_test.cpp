@@ -87,6 +87,29 @@ TEST_F(HogDepthDetectorTest, FindsAPersonWhoseHeadIsCutByTheTopOfTheImage) {
   EXPECT_GE(found[0].box.y, 0.0) << "the box is clipped to what is seen";
 }
 
+TEST_F(HogDepthDetectorTest, ABoxHugsItsPersonNotTheNeighbourBesideThem) {
+  // Two people at the same depth, a hand's width apart: each window reaches over the other's
+  // arm, and the box must stop at the gap between them.
+  const Camera cam = synth::camera();
+  for (double gap : {0.06, 0.1, 0.15}) {
+    synth::Scene s;
+    synth::add_floor(s);
+    synth::add_wall(s, 5.5);
+    synth::add_person(s, -0.26 - 0.5 * gap, 2.5, 0.0);
+    synth::add_person(s, 0.26 + 0.5 * gap, 2.5, 0.0);
+    const synth::Rendered r = synth::render(s, cam);
+    const std::vector<Detection> found = detector()->detect(r.frame, cam);
+    ASSERT_EQ(found.size(), 2u) << "gap " << gap;
+    for (const Detection& d : found) {
+      const std::size_t k = d.box.x + 0.5 * d.box.w < cam.pinhole.cx ? 0 : 1;
+      const Box& mine = r.persons[k];
+      const Box& other = r.persons[1 - k];
+      EXPECT_GE(iou(d.box, mine), 0.7) << "gap " << gap;
+      EXPECT_LT(intersect(d.box, other).area(), 0.02 * other.area()) << "gap " << gap;
+    }
+  }
+}
+
 TEST_F(HogDepthDetectorTest, ScoreWindowsSeesEveryCandidateAndDetectKeepsTheGoodOnes) {
   const Camera cam = synth::camera();
   const synth::Rendered r = scene(2.5, 0.0);

@@ -28,6 +28,7 @@ constexpr double kBandNearM = 0.4;  // hands and arms may be in front of the che
 constexpr double kBandFarM = 0.3;
 constexpr double kColumnFill = 0.25;  // share of band rows that makes a column the person's
 constexpr double kMinWidthRel = 0.3;  // never narrower than this share of the window
+constexpr double kMaxGapRel = 0.05;   // a gap this wide (about 3 cm) still joins one body
 
 class HogDepthDetectorImpl final : public HogDepthDetector {
  public:
@@ -142,25 +143,43 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
   };
 
   // The window is as wide as a frontal upper body with margin; the box should hug the person:
-  // the first and last window columns that are the person's, or nothing when too few are.
+  // the first and last window columns that are the person's, or nothing when too few are. The
+  // person is the run of such columns (gaps of up to kMaxGapRel bridged) that covers most of the
+  // window's central region: a neighbour at a similar depth beyond a gap of background, or an
+  // arm reaching in from the side, is somebody else's.
   std::optional<std::pair<int, int>> silhouette_columns(const detail::WindowSample& sample) const {
     const int nw = params_.layout.window_width_px, nh = params_.layout.window_height_px;
     const int j0 = static_cast<int>(kBandTopRel * nh), j1 = static_cast<int>(kBandBottomRel * nh);
+    const int c0 = static_cast<int>(params_.layout.reference_left_rel * nw);
+    const int c1 = static_cast<int>(params_.layout.reference_right_rel * nw);
+    const int max_gap = static_cast<int>(kMaxGapRel * nw);
     const double z = sample.reference_depth_m;
-    int first = -1, last = -1;
+    int best_first = -1, best_last = -1, best_central = 0;
+    int first = -1, last = -1, central = 0;
+    const auto close_run = [&] {
+      if (first >= 0 && central > best_central) {
+        best_first = first;
+        best_last = last;
+        best_central = central;
+      }
+      first = -1;
+      central = 0;
+    };
     for (int i = 0; i < nw; ++i) {
       int n = 0;
       for (int j = j0; j < j1; ++j) {
         const float d = sample.depth_m[static_cast<std::size_t>(j) * nw + i];
         n += d > 0.0f && d >= z - kBandNearM && d <= z + kBandFarM;
       }
-      if (n >= kColumnFill * (j1 - j0)) {
-        if (first < 0) first = i;
-        last = i;
-      }
+      if (n < kColumnFill * (j1 - j0)) continue;
+      if (first >= 0 && i - last - 1 > max_gap) close_run();
+      if (first < 0) first = i;
+      last = i;
+      central += i >= c0 && i < c1;
     }
-    if (first < 0 || last - first + 1 < kMinWidthRel * nw) return std::nullopt;
-    return std::make_pair(first, last);
+    close_run();
+    if (best_first < 0 || best_last - best_first + 1 < kMinWidthRel * nw) return std::nullopt;
+    return std::make_pair(best_first, best_last);
   }
 
   HogDepthDetectorParams params_;
