@@ -162,26 +162,36 @@ TEST_F(HogRegressorTest, BackToTheCameraIsFoundOnBothSidesOfTheWrap) {
 
 TEST_F(HogRegressorTest, AMirroredFrameGivesTheMirroredAngle) {
   // The default camera's principal point is the image centre, so mirroring the frame mirrors
-  // the rays: alpha -> -alpha.
+  // the rays: alpha -> -alpha. Averaging each crop's answer with its mirror's (the default)
+  // makes the model nearly symmetric; without it, the two answers differ more.
   const std::vector<Sample> test = render("continuous", 23, 40, 4);
+  TempDir dir;
   for (const HogRegressor* model : {&model(), &virtual_model()}) {
     SCOPED_TRACE(model->params().virtual_camera ? "virtual camera crops" : "range crops");
-    int n = 0;
-    double sum = 0.0;
+    ASSERT_TRUE(model->params().mirror_average);
+    model->save(dir.file("m.model"));
+    HogRegressorParams single;
+    single.mirror_average = false;
+    const auto unaveraged = HogRegressor::load(dir.file("m.model"), single);
+    double sum[2] = {0.0, 0.0};
     for (const Sample& s : test) {
       DepthFrame m = s.frame;
       m.depth = cv::Mat();  // not into the shared buffer
       cv::flip(s.frame.depth, m.depth, 1);
       const Box mb{s.camera.pinhole.width - s.box.right(), s.box.y, s.box.w, s.box.h};
-      const auto a = model->estimate(s.frame, s.camera, s.box);
-      const auto b = model->estimate(m, s.camera, mb);
-      ASSERT_TRUE(a && b);
-      sum += abs_diff_deg(a->orientation_deg, -b->orientation_deg);
-      ++n;
+      int k = 0;
+      for (const HogRegressor* r : {model, static_cast<const HogRegressor*>(unaveraged.get())}) {
+        const auto a = r->estimate(s.frame, s.camera, s.box);
+        const auto b = r->estimate(m, s.camera, mb);
+        ASSERT_TRUE(a && b);
+        sum[k++] += abs_diff_deg(a->orientation_deg, -b->orientation_deg) / test.size();
+      }
     }
     std::cout << (model->params().virtual_camera ? "virtual camera" : "range")
-              << " crops: mean |a + b| " << sum / n << " deg\n";
-    EXPECT_LT(sum / n, 25.0);  // measured: range 12, virtual camera 5.9
+              << " crops: mean |a + b| " << sum[0] << " deg averaged, " << sum[1]
+              << " deg unaveraged\n";
+    EXPECT_LT(sum[0], 10.0);  // measured: range 5.9, virtual camera 5.3
+    EXPECT_LT(sum[0], sum[1]);  // measured unaveraged: range 11.6, virtual camera 5.9
   }
 }
 

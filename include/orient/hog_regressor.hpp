@@ -69,6 +69,12 @@ struct HogRegressorParams {
   double svm_c = 4.0;         ///< SVR cost C (not binding at the defaults)
   double svr_epsilon = 0.05;  ///< SVR insensitive zone on sin and cos (0.05 ~ 3 degrees)
 
+  // Prediction.
+  /// Also predict on the crop's mirror image and average (sin, cos) with its mirrored answer
+  /// (test-time augmentation; about 1.5x the time per estimate). A mirror that disagrees, as
+  /// between front and back, shortens the averaged vector and so widens std_deg.
+  bool mirror_average = true;
+
   // Uncertainty.
   /// std_deg = std_at_unit_length_deg x R^-std_length_exponent, at most 180 (R clamped to 1).
   /// 4 and 1.5 follow the RMS error per R bin on the static seed-21 and continuous seed-23 test
@@ -101,8 +107,8 @@ class HogRegressor : public OrientationRegressor {
   using Params = HogRegressorParams;
 
   /// Trains on frames 0 .. frame_count - 1 of `load`, every box with its orientation (boxes with
-  /// no valid depth are skipped). The uncertainty fields of `params` are kept in the regressor,
-  /// not in its model file. Throws InvalidParams for invalid params or when fewer than 10 usable
+  /// no valid depth are skipped). The uncertainty and prediction fields of `params` are kept in
+  /// the regressor, not in its model file. Throws InvalidParams for invalid params or when fewer than 10 usable
   /// boxes were found, BadInput when a loaded frame is invalid or boxes and orientations differ
   /// in number.
   static std::unique_ptr<HogRegressor> train(const HogRegressorParams& params,
@@ -112,11 +118,11 @@ class HogRegressor : public OrientationRegressor {
 
   /// Throws BadInput(path, reason) for a missing, unreadable, truncated or corrupt file, a wrong
   /// magic or version, an invalid or inconsistent feature layout or a payload that is not an
-  /// RBF epsilon-SVR over the model's components. `uncertainty` supplies the uncertainty fields
-  /// (its feature fields are ignored, the file's are used; its training fields are kept as given,
-  /// the file does not store them).
+  /// RBF epsilon-SVR over the model's components. `runtime` supplies what the file does not
+  /// store: the prediction and uncertainty fields (its feature fields are ignored, the file's are
+  /// used; its training fields are kept as given).
   static std::unique_ptr<HogRegressor> load(const std::string& path,
-                                            const HogRegressorParams& uncertainty = {});
+                                            const HogRegressorParams& runtime = {});
   /// Throws BadInput(path, reason) when the file cannot be written.
   virtual void save(const std::string& path) const = 0;
 

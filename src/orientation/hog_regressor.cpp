@@ -320,10 +320,16 @@ class HogRegressorImpl final : public HogRegressor {
                                         std::to_string(camera.pinhole.width) + "x" +
                                         std::to_string(camera.pinhole.height));
     if (box.empty()) return std::nullopt;
-    std::vector<float> x;
-    const std::optional<double> bearing = extractor_.extract(frame, camera, box, x, nullptr);
+    std::vector<float> x, xm;
+    const std::optional<double> bearing =
+        extractor_.extract(frame, camera, box, x, params_.mirror_average ? &xm : nullptr);
     if (!bearing) return std::nullopt;
-    const auto [s, c] = predict(x);
+    auto [s, c] = predict(x);
+    if (params_.mirror_average) {
+      const auto [sm, cm] = predict(xm);  // the mirror's angle is -r
+      s = 0.5 * (s - sm);
+      c = 0.5 * (c + cm);
+    }
     OrientationEstimate e;
     const double ray_relative = rad2deg(std::atan2(s, c));
     e.orientation_deg = wrap_deg(ray_relative - *bearing);
@@ -585,9 +591,9 @@ std::unique_ptr<HogRegressor> HogRegressor::train(const HogRegressorParams& para
 }
 
 std::unique_ptr<HogRegressor> HogRegressor::load(const std::string& path,
-                                                 const HogRegressorParams& uncertainty) {
+                                                 const HogRegressorParams& runtime) {
   ModelFileReader rd(path, kMagic, "an orient HOG orientation model", kFormatVersion);
-  HogRegressorParams p = uncertainty;
+  HogRegressorParams p = runtime;
   detail::read_layout(rd, p.layout);
   rd.values("coarse", p.coarse_cols, p.coarse_rows);
   rd.values("coarse_range_m", p.coarse_range_m);
