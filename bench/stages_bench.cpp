@@ -20,6 +20,7 @@
 #include "orient/angles.hpp"
 #include "orient/contours.hpp"
 #include "orient/dataset.hpp"
+#include "orient/depth_frame.hpp"
 #include "orient/depth_source.hpp"
 #include "orient/hog_regressor.hpp"
 #include "orient/orientation_tracker.hpp"
@@ -201,6 +202,15 @@ void BM_StageTracker(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_StageTracker)->Unit(benchmark::kMicrosecond);
+
+// sensor_region on the walk frames (Kinect v1: bands without depth at the left, right and top).
+void BM_StageSensorRegion(benchmark::State& state) {
+  const WalkFrames& w = WalkFrames::get();
+  std::size_t i = 0;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sensor_region(w.frames[i++ % w.frames.size()].frame.depth));
+}
+BENCHMARK(BM_StageSensorRegion)->Unit(benchmark::kMicrosecond);
 
 // Each walk frame's labelled person box (when in view), for the per-person stages.
 std::vector<std::pair<const DepthFrame*, Box>> labelled_boxes(const WalkFrames& w) {

@@ -33,6 +33,13 @@ TEST(Box, Border) {
   EXPECT_TRUE(touches_border(Box{0, 100, 50, 50}, 640, 480));
   EXPECT_TRUE(touches_border(Box{600, 100, 50, 50}, 640, 480));
   EXPECT_FALSE(touches_border(Box{100, 100, 50, 50}, 640, 480));
+  // Within what a Kinect v1 sees (columns 19-593, rows 34-477), not only within the image.
+  const cv::Rect view(19, 34, 575, 444);
+  EXPECT_TRUE(touches_border(Box{550, 100, 44, 50}, view));
+  EXPECT_TRUE(touches_border(Box{20, 100, 50, 50}, view));
+  EXPECT_TRUE(touches_border(Box{300, 30, 50, 50}, view));
+  EXPECT_FALSE(touches_border(Box{550, 100, 40, 50}, view));
+  EXPECT_FALSE(touches_border(Box{300, 36, 50, 50}, view));
 }
 
 }  // namespace

@@ -56,5 +56,23 @@ TEST(DepthFrame, FloatNanIsNoReading) {
   EXPECT_THROW(sanitize_float_depth(cv::Mat(2, 2, CV_16UC1)), BadInput);
 }
 
+TEST(SensorRegion, IsWhatHoldsReadingsOrTheWholeImage) {
+  // A Kinect v1's registered depth: no readings left of column 19, right of 593, above row 34.
+  cv::Mat d(480, 640, CV_16UC1, cv::Scalar(0));
+  d(cv::Rect(19, 34, 575, 446)).setTo(2000);
+  EXPECT_EQ(sensor_region(d), cv::Rect(19, 34, 575, 446));
+  // One reading is enough for its column and row, if it lies on the examined lattice.
+  d.setTo(0);
+  d.at<std::uint16_t>(200, 100) = 1500;
+  d.at<std::uint16_t>(300, 500) = 1500;
+  d.at<std::uint16_t>(401, 600) = 1500;  // row 401 is not examined for columns
+  EXPECT_EQ(sensor_region(d), cv::Rect(100, 200, 401, 101));
+  // Nothing read, or float metres.
+  EXPECT_EQ(sensor_region(cv::Mat(480, 640, CV_16UC1, cv::Scalar(0))), cv::Rect(0, 0, 640, 480));
+  cv::Mat f(60, 80, CV_32FC1, cv::Scalar(0.0f));
+  f(cv::Rect(4, 8, 70, 52)).setTo(1.25f);
+  EXPECT_EQ(sensor_region(f), cv::Rect(4, 8, 70, 52));
+}
+
 }  // namespace
 }  // namespace orient

@@ -37,5 +37,8 @@ double iou(const Box& a, const Box& b);
 
 /// True when the box touches or crosses the border of a width x height image (within margin_px).
 bool touches_border(const Box& b, int width, int height, double margin_px = 1.0);
+/// True when the box touches or crosses the border of `region` (within margin_px), e.g. the
+/// part of the image a depth sensor sees (sensor_region, depth_frame.hpp).
+bool touches_border(const Box& b, const cv::Rect& region, double margin_px = 1.0);
 
 }  // namespace orient

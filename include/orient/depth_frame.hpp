@@ -32,6 +32,13 @@ struct DepthFrame {
   void validate(const std::string& source = "depth frame") const;
 };
 
+/// The part of the image the sensor sees: the bounding rectangle of the columns and rows of
+/// `depth` (CV_16UC1 or CV_32FC1, 0 = no reading) that hold a reading, every 4th row and column
+/// examined. Structured-light cameras leave bands without depth at the image's edges (a Kinect
+/// v1's registered depth: about columns 0-18 and 594-639), and a person cut by such a band is
+/// cut by the view as much as one cut by the image border. The whole image when nothing is read.
+cv::Rect sensor_region(const cv::Mat& depth);
+
 /// A float depth frame with every NaN, Inf or negative value set to 0 (no reading), the ROS and
 /// PCL convention for invalid depth. Returns the number of values replaced through `replaced`.
 cv::Mat sanitize_float_depth(const cv::Mat& depth_m, int* replaced = nullptr);

@@ -27,8 +27,13 @@ double iou(const Box& a, const Box& b) {
 }
 
 bool touches_border(const Box& b, int width, int height, double margin_px) {
-  return b.x <= margin_px || b.y <= margin_px || b.right() >= width - margin_px ||
-         b.bottom() >= height - margin_px;
+  return touches_border(b, cv::Rect(0, 0, width, height), margin_px);
+}
+
+bool touches_border(const Box& b, const cv::Rect& region, double margin_px) {
+  return b.x <= region.x + margin_px || b.y <= region.y + margin_px ||
+         b.right() >= region.x + region.width - margin_px ||
+         b.bottom() >= region.y + region.height - margin_px;
 }
 
 }  // namespace orient
