@@ -109,6 +109,24 @@ TEST(NormaliseDepthWindow, TreatsSamplesOutsideTheImageAsBackground) {
   EXPECT_NE(w->image.at<std::uint8_t>(90, 5), background);
 }
 
+TEST(NormaliseDepthWindow, TreatsABandWithoutDepthAtTheImageEdgeAsOutsideTheImage) {
+  // The sensor sees nothing right of column 180 (a Kinect's band): the person's right part is
+  // cut by the view. Samples there are background, as beyond the image's border, not holes
+  // filled from the body beside them; a hole inside the view still is filled.
+  const HogDepthLayout layout;
+  DepthFrame f = slab_frame(2.0f, 2.1f);
+  f.depth.colRange(180, 320).setTo(0.0f);
+  f.depth.at<float>(150, 150) = 0.0f;
+  const auto w = normalise_depth_window(f, kWindow, layout);
+  ASSERT_TRUE(w);
+  const std::uint8_t background =
+      cv::saturate_cast<std::uint8_t>(128.0 - layout.depth_gain_per_m * layout.background_margin_m);
+  const int band = static_cast<int>(std::ceil((180 - kWindow.x) / kWindow.w * 72));
+  for (int i = band; i < 72; ++i) EXPECT_EQ(w->image.at<std::uint8_t>(60, i), background) << i;
+  EXPECT_EQ(w->image.at<std::uint8_t>(60, band - 2), 128);
+  EXPECT_EQ(w->image.at<std::uint8_t>(84, 28), 128);  // the hole at (150, 150)
+}
+
 TEST(NormaliseDepthWindow, IsEmptyWithoutValidDepthAndRejectsBadFrames) {
   const HogDepthLayout layout;
   DepthFrame zeros;

@@ -83,6 +83,20 @@ TEST(DepthGuidedProposals, ReachAboveTheImageForACutHeadAndBeyondASideBorder) {
   w = propose_windows(r.frame, cam, HogDepthDetectorParams{});
   ASSERT_FALSE(w.empty());
   EXPECT_TRUE(std::any_of(w.begin(), w.end(), [](const Box& b) { return b.x < 0.0; }));
+
+  // The same when the view ends before the image does: a band without depth at the left edge
+  // (as a Kinect's) cuts a person standing where the band begins.
+  synth::Scene band;
+  synth::add_floor(band);
+  synth::add_person(band, -0.95, 2.5, 0.0);
+  r = synth::render(band, cam);
+  const std::vector<Box> uncut = propose_windows(r.frame, cam, HogDepthDetectorParams{});
+  const int edge = static_cast<int>(r.persons[0].x + 0.5 * r.persons[0].w);
+  r.frame.depth.colRange(0, edge).setTo(0);
+  w = propose_windows(r.frame, cam, HogDepthDetectorParams{});
+  ASSERT_FALSE(w.empty());
+  EXPECT_GT(w.size(), uncut.size()) << "the window shifted outward";
+  EXPECT_TRUE(std::any_of(w.begin(), w.end(), [&](const Box& b) { return b.x < edge - 0.5 * b.w; }));
 }
 
 TEST(DepthGuidedProposals, RespectTheRangeAndTheCandidateLimit) {

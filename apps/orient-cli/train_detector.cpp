@@ -36,7 +36,8 @@ constexpr double kMinVisibleFraction = 0.5;
 
 bool positive_example(const PersonLabel& p, const DepthFrame& frame, const Camera& camera) {
   const Box& b = *p.bbox;
-  if (b.x <= 0.5 || b.right() >= camera.pinhole.width - 0.5) return false;
+  const cv::Rect view = sensor_region(frame.depth);
+  if (b.x <= view.x + 0.5 || b.right() >= view.x + view.width - 0.5) return false;
   return !p.position_m ||
          visible_fraction(frame, camera, b, *p.position_m) >= kMinVisibleFraction;
 }

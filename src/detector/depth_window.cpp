@@ -52,16 +52,17 @@ bool sample_depth_window(const DepthAccess& depth, const Box& window, const HogD
                          WindowSample& out) {
   const int nw = layout.window_width_px, nh = layout.window_height_px;
   out.depth_m.resize(static_cast<std::size_t>(nw) * nh);
-  // Columns outside the image read kOutsideImage as -1 here.
+  // Columns outside the view read kOutsideImage as -1 here.
+  const cv::Rect& view = depth.view();
   std::vector<int> cols(static_cast<std::size_t>(nw));
   for (int i = 0; i < nw; ++i) {
     const int x = sample_index(window.x, window.w, i, nw);
-    cols[i] = x >= 0 && x < depth.width() ? x : -1;
+    cols[i] = x >= view.x && x < view.x + view.width ? x : -1;
   }
   for (int j = 0; j < nh; ++j) {
     const int y = sample_index(window.y, window.h, j, nh);
     float* row = &out.depth_m[static_cast<std::size_t>(j) * nw];
-    if (y < 0 || y >= depth.height())
+    if (y < view.y || y >= view.y + view.height)
       std::fill(row, row + nw, kOutsideImage);
     else
       depth.sample_row(y, cols.data(), nw, kOutsideImage, row);
@@ -118,7 +119,7 @@ std::optional<DepthWindow> normalise_depth_window(const DepthFrame& frame, const
         std::isfinite(window.w) && std::isfinite(window.h)))
     return std::nullopt;
   detail::WindowSample sample;
-  if (!detail::sample_depth_window(detail::DepthAccess(frame), window, layout, sample))
+  if (!detail::sample_depth_window(detail::viewed_depth(frame), window, layout, sample))
     return std::nullopt;
   return DepthWindow{sample.image, sample.reference_depth_m};
 }

@@ -16,24 +16,34 @@ namespace orient::detail {
 
 /// Metres at a pixel of a validated CV_16UC1 or CV_32FC1 frame; 0 (no reading) outside it.
 /// A range view reads a rectangle of the frame as range instead (see the second constructor).
+/// Its `view` is the part the sensor sees (sensor_region): window samples outside it count as
+/// outside the image, so a band without depth at the image's edge is not hole-filled with the
+/// body beside it.
 class DepthAccess {
  public:
   explicit DepthAccess(const DepthFrame& frame)
       : mat_(frame.depth),
         scale_(static_cast<float>(frame.depth_scale)),
-        is_u16_(frame.depth.type() == CV_16UC1) {}
+        is_u16_(frame.depth.type() == CV_16UC1),
+        view_(0, 0, mat_.cols, mat_.rows) {}
+  DepthAccess(const DepthFrame& frame, const cv::Rect& view) : DepthAccess(frame) {
+    view_ &= view;
+  }
   /// The pixels of `roi` (inside the frame; its corner becomes (0, 0)) as range, the distance
   /// from the optical centre: depth x sqrt(1 + row2[y] + col2[x]), with the squared ray slopes
   /// row2 (roi.height) and col2 (roi.width). Computed per pixel read, so that a window sampler
-  /// pays for the pixels it samples instead of the whole rectangle.
-  DepthAccess(const DepthFrame& frame, const cv::Rect& roi, std::vector<float> row2,
-              std::vector<float> col2)
+  /// pays for the pixels it samples instead of the whole rectangle. `view` is in the frame's
+  /// coordinates.
+  DepthAccess(const DepthFrame& frame, const cv::Rect& roi, const cv::Rect& view,
+              std::vector<float> row2, std::vector<float> col2)
       : mat_(frame.depth(roi)),
         scale_(static_cast<float>(frame.depth_scale)),
         is_u16_(frame.depth.type() == CV_16UC1),
+        view_((view & roi) - roi.tl()),
         row2_(std::move(row2)),
         col2_(std::move(col2)) {}
   int width() const { return mat_.cols; }
+  const cv::Rect& view() const { return view_; }
   int height() const { return mat_.rows; }
   bool inside(int x, int y) const { return x >= 0 && y >= 0 && x < mat_.cols && y < mat_.rows; }
   /// No bounds check: (x, y) must be inside.
@@ -64,10 +74,16 @@ class DepthAccess {
   cv::Mat mat_;
   float scale_;
   bool is_u16_;
+  cv::Rect view_;
   std::vector<float> row2_, col2_;  ///< empty unless a range view
 };
 
-/// Marks a window sample that falls outside the image (holes inside it are 0).
+/// The frame's depth with the view the sensor sees (sensor_region), as windows are sampled.
+inline DepthAccess viewed_depth(const DepthFrame& frame) {
+  return DepthAccess(frame, sensor_region(frame.depth));
+}
+
+/// Marks a window sample that falls outside the image or its view (holes inside it are 0).
 inline constexpr float kOutsideImage = -1.0f;
 
 /// One sampled and normalised window; reused across windows to avoid allocations.

@@ -37,7 +37,7 @@ class SampleSet {
       : p_(p), progress_(progress), hog_(p.detector.layout), rng_(p.seed) {}
 
   void collect(const TrainingFrame& f) {
-    const detail::DepthAccess depth(f.frame);
+    const detail::DepthAccess depth = detail::viewed_depth(f.frame);
     for (const Box& truth : f.persons) add_positives(depth, f.camera, truth);
     add_negatives(depth, f);
   }
@@ -52,7 +52,7 @@ class SampleSet {
               [](const Detection& a, const Detection& b) { return a.score > b.score; });
     if (static_cast<int>(hard.size()) > p_.max_hard_negatives_per_frame)
       hard.resize(static_cast<std::size_t>(p_.max_hard_negatives_per_frame));
-    const detail::DepthAccess depth(f.frame);
+    const detail::DepthAccess depth = detail::viewed_depth(f.frame);
     std::size_t added = 0;
     for (const Detection& d : hard) added += add(depth, d.box, -1, false);
     return added;
@@ -201,7 +201,7 @@ class BoxSamples {
   explicit BoxSamples(const HogDepthLayout& layout) : layout_(layout), hog_(layout) {}
 
   void collect(const HogDepthDetector& detector, const TrainingFrame& f, double min_iou) {
-    const detail::DepthAccess depth(f.frame);
+    const detail::DepthAccess depth = detail::viewed_depth(f.frame);
     for (const Detection& d : detector.detect(f.frame, f.camera)) {
       const Box* truth = nullptr;
       double best = min_iou;

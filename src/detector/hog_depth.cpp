@@ -37,7 +37,7 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
 
   std::vector<Detection> detect(const DepthFrame& frame, const Camera& camera) const override {
     detail::check_frame(frame, camera);
-    const detail::DepthAccess depth(frame);
+    const detail::DepthAccess depth = detail::viewed_depth(frame);
     const Scored all = score(depth, camera);
     std::vector<Detection> found;
     for (const Detection& d : all.windows)
@@ -66,7 +66,7 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
   std::vector<Detection> score_windows(const DepthFrame& frame,
                                        const Camera& camera) const override {
     detail::check_frame(frame, camera);
-    return score(detail::DepthAccess(frame), camera).windows;
+    return score(detail::viewed_depth(frame), camera).windows;
   }
 
   const HogDepthDetectorParams& params() const override { return params_; }
@@ -229,7 +229,7 @@ std::vector<Box> propose_windows(const DepthFrame& frame, const Camera& camera,
   detail::check_frame(frame, camera);
   if (params.search == SearchMode::depth_guided)
     return detail::flatten(
-        detail::depth_guided_windows(detail::DepthAccess(frame), camera, params));
+        detail::depth_guided_windows(detail::viewed_depth(frame), camera, params));
   return detail::multiscale_windows(frame.width(), frame.height(), camera, params);
 }
 

@@ -195,6 +195,10 @@ std::vector<WindowGroup> depth_guided_windows(const DepthAccess& depth, const Ca
 
   const int step = p.grid_step_px;
   const int first = step / 2;
+  // A blob reaching a side of what the sensor sees is cut, as by the image's border. At the top,
+  // a Kinect's band without depth only takes a near person's head top: the seen top still
+  // places the window better than an assumed head height (position-grid at 1 m).
+  const cv::Rect& view = depth.view();
   for (int v = first; v < depth.height(); v += step) {
     const double b = (v - cam.cy) / cam.fy;
     for (int u = first; u < depth.width(); u += step) {
@@ -218,8 +222,8 @@ std::vector<WindowGroup> depth_guided_windows(const DepthAccess& depth, const Ca
         c->top_h = static_cast<float>(pg.z());
       }
       c->cut_top |= v == first;
-      c->cut_left |= u == first;
-      c->cut_right |= u + step >= depth.width();
+      c->cut_left |= u - step < view.x;
+      c->cut_right |= u + step >= view.x + view.width;
     }
   }
 
