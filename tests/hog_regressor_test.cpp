@@ -274,6 +274,18 @@ TEST_F(HogRegressorTest, ABoxAtTheImageBorderWidensTheUncertainty) {
   EXPECT_EQ(e->orientation_deg, u->orientation_deg);
   EXPECT_DOUBLE_EQ(e->std_deg, std::min(180.0, std::max(30.0, 3.0 * u->std_deg)));
   EXPECT_GE(e->std_deg, 30.0);
+
+  // A band without depth at the side of the view (a Kinect's) cuts the person the same way; the
+  // band at the top, which this near subject's head reaches (box top above row 34), does not.
+  ASSERT_LT(s.box.y, 34.0);
+  DepthFrame band = s.frame;
+  band.depth = s.frame.depth.clone();
+  band.depth.colRange(0, shift).setTo(0);
+  const Box seen{static_cast<double>(shift), s.box.y, s.box.right() - shift, s.box.h};
+  const auto b = model().estimate(band, s.camera, seen);
+  ASSERT_TRUE(b);
+  EXPECT_TRUE(b->truncated);
+  EXPECT_GE(b->std_deg, 30.0);
 }
 
 TEST_F(HogRegressorTest, SavesAndLoadsTheSameModel) {

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "orient/box.hpp"
+#include "orient/orientation.hpp"
 
 namespace orient::cli {
 
@@ -19,7 +20,7 @@ std::vector<EvalTruth> truths_of(const FrameLabel& label, const DepthFrame& fram
     if (p.position_m)
       t.ignore =
           p.position_m->y() < scope.min_distance_m || p.position_m->y() > scope.max_distance_m;
-    if (p.bbox && touches_border(*p.bbox, camera.pinhole.width, camera.pinhole.height))
+    if (p.bbox && truncated_view(frame, *p.bbox))
       t.ignore = true;
     if (p.bbox && p.position_m &&
         visible_fraction(frame, camera, *p.bbox, *p.position_m) < scope.min_visible_fraction)

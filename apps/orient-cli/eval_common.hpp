@@ -16,8 +16,10 @@
 
 namespace orient::cli {
 
-/// The evaluation's scope: people 1.0-4.0 m ahead whose upper-body box is inside the image and
-/// whose torso the frame shows at least half of (not hidden behind somebody in front).
+/// The evaluation's scope: people 1.0-4.0 m ahead whose upper-body box the view does not cut
+/// (truncated_view, orient/orientation.hpp: the image border and the sensor's bands without
+/// depth at its sides) and whose torso the frame shows at least half of (not hidden behind
+/// somebody in front).
 struct EvalScope {
   double min_distance_m = 1.0;
   double max_distance_m = 4.0;

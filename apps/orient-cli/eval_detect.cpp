@@ -149,7 +149,7 @@ void register_eval_detect(CLI::App& app, const GlobalOptions& g) {
           {"scope",
            {{"min_distance_m", scope.min_distance_m},
             {"max_distance_m", scope.max_distance_m},
-            {"box_inside_image", true},
+            {"box_cut_by_view", false},
             {"min_visible_fraction", scope.min_visible_fraction}}},
           {"detector", metrics_json(dm, true)},
           {"tracker", metrics_json(tm, false)},
@@ -172,8 +172,8 @@ void register_eval_detect(CLI::App& app, const GlobalOptions& g) {
     if (labelled < frames) std::cout << ", " << frames - labelled << " unlabelled not evaluated";
     std::cout << ")\n"
               << fmt::format(
-                     "scope:           people {:.1f}-{:.1f} m ahead, upper-body box inside "
-                     "the image, at least {:.0f} % of the torso in view\n",
+                     "scope:           people {:.1f}-{:.1f} m ahead, upper-body box not cut by "
+                     "the view, at least {:.0f} % of the torso in view\n",
                      scope.min_distance_m, scope.max_distance_m,
                      100.0 * scope.min_visible_fraction);
     print_metrics("detector (every detection, IoU >= 0.5):", dm, true, false);

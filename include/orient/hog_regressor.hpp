@@ -19,7 +19,7 @@
 // +-180 to learn), their support vectors merged into one dense matrix so that each kernel value is
 // computed once. The length R = |(sin, cos)| measures how sure the SVRs are (both shrink towards
 // 0 far from the training samples, and between two candidate angles): std_deg is a power law in
-// R calibrated on held-out simulated subjects, widened for a box at the image border.
+// R calibrated on held-out simulated subjects, widened for a box cut by the view.
 
 #include <cstddef>
 #include <memory>
@@ -81,8 +81,8 @@ struct HogRegressorParams {
   /// sets: ~4-5 degrees for R > 0.6, ~13 at 0.45, 30-40 at 0.2-0.35, ~75 below 0.1.
   double std_at_unit_length_deg = 4.0;
   double std_length_exponent = 1.5;
-  /// A box touching the image border (within border_margin_px): std_deg is multiplied by
-  /// truncated_std_factor and at least truncated_min_std_deg (at most 180).
+  /// A box cut by the view (truncated_view, orientation.hpp, within border_margin_px): std_deg is
+  /// multiplied by truncated_std_factor and at least truncated_min_std_deg (at most 180).
   double border_margin_px = 1.0;
   double truncated_std_factor = 3.0;
   double truncated_min_std_deg = 30.0;

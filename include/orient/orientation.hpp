@@ -24,10 +24,19 @@ struct OrientationEstimate {
   double orientation_deg = 0.0;
   /// One standard deviation of orientation_deg, degrees (> 0).
   double std_deg = 0.0;
-  /// The box touches the image border: the person is partly out of view, the estimate rests
+  /// truncated_view(frame, box): the person is partly out of view, the estimate rests
   /// on a partial crop and std_deg is widened accordingly.
   bool truncated = false;
 };
+
+/// Whether an orientation estimate for `box` rests on a partial view of the person: the box
+/// touches a side of what the sensor sees (sensor_region: the image border, or a band without
+/// depth at it) or the image's top or bottom. A Kinect's band at the top only takes a near
+/// person's head top and leaves the silhouette whole, so it does not count.
+inline bool truncated_view(const DepthFrame& frame, const Box& box, double margin_px = 1.0) {
+  const cv::Rect view = sensor_region(frame.depth);
+  return touches_border(box, cv::Rect(view.x, 0, view.width, frame.height()), margin_px);
+}
 
 /// A stage that estimates a person's orientation from their box in a depth frame.
 class OrientationRegressor {

@@ -38,7 +38,7 @@ struct ProfileRegressorParams {
   /// is ~70 degrees (docs/orientation-profiles.md). svr's std_deg is instead the RMS angular
   /// error on its own training samples (at least 1), measured by train() and stored in the model.
   double svc12_std_deg = 15.0;
-  /// A box touching the image border (touches_border, within 1 pixel) rests on a partial
+  /// A box cut by the view (truncated_view, orientation.hpp, within 1 pixel) rests on a partial
   /// profile: std_deg is multiplied by this.
   double truncated_std_factor = 2.0;
 

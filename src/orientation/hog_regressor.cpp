@@ -198,7 +198,8 @@ class FeatureExtractor {
       for (int i = 0; i < n; ++i) out[i] = static_cast<float>(std::pow((first + i - c) / f, 2));
       return out;
     };
-    return detail::DepthAccess(frame, rect, slopes2(rect.y, rect.height, k.cy, k.fy),
+    return detail::DepthAccess(frame, rect, sensor_region(frame.depth),
+                               slopes2(rect.y, rect.height, k.cy, k.fy),
                                slopes2(rect.x, rect.width, k.cx, k.fx));
   }
 
@@ -337,7 +338,7 @@ class HogRegressorImpl final : public HogRegressor {
     e.std_deg = std::min(180.0, params_.std_at_unit_length_deg *
                                     std::pow(std::max(r, 1e-6), -params_.std_length_exponent));
     e.truncated =
-        touches_border(box, camera.pinhole.width, camera.pinhole.height, params_.border_margin_px);
+        truncated_view(frame, box, params_.border_margin_px);
     if (e.truncated)
       e.std_deg = std::min(
           180.0, std::max(params_.truncated_min_std_deg, e.std_deg * params_.truncated_std_factor));

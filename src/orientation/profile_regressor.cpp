@@ -62,7 +62,7 @@ class ProfileRegressorImpl final : public ProfileRegressor {
     if (!f) return std::nullopt;
     OrientationEstimate e;
     e.orientation_deg = predict_deg(*model_, params_.method, *f);
-    e.truncated = touches_border(box, frame.width(), frame.height());
+    e.truncated = truncated_view(frame, box);
     e.std_deg = std_deg_ * (e.truncated ? params_.truncated_std_factor : 1.0);
     return e;
   }
