@@ -91,9 +91,10 @@ struct DepthWindow {
 
 /// Samples `window` (pixels; it may extend beyond the image) of `frame` onto the layout's
 /// window grid (nearest pixel) and maps each depth d to v = clamp(128 + gain (z_ref - d), 0, 255).
-/// Depths beyond z_ref + background_margin_m, and samples outside the image, take the background
-/// value clamp(128 - gain margin). Holes (0) take the value of the nearest non-hole sample in the
-/// same row (the background value when the row has none). Adding a constant to every depth leaves
+/// Depths beyond z_ref + background_margin_m, and samples outside the image or outside what the
+/// sensor sees (sensor_region, depth_frame.hpp), take the background value clamp(128 - gain
+/// margin). Holes (0) take the value of the nearest non-hole sample in the same row (the
+/// background value when the row has none). Adding a constant to every depth leaves
 /// the image unchanged. Empty when the central region has no valid depth (nothing to normalise
 /// to). Throws BadInput for an invalid frame, InvalidParams for an invalid layout.
 std::optional<DepthWindow> normalise_depth_window(const DepthFrame& frame, const Box& window,

@@ -71,7 +71,7 @@ struct HogRegressorParams {
 
   // Prediction.
   /// Also predict on the crop's mirror image and average (sin, cos) with its mirrored answer
-  /// (test-time augmentation; about 1.5x the time per estimate). A mirror that disagrees, as
+  /// (test-time augmentation; about 1.7x the time per estimate). A mirror that disagrees, as
   /// between front and back, shortens the averaged vector and so widens std_deg.
   bool mirror_average = true;
 
@@ -108,9 +108,9 @@ class HogRegressor : public OrientationRegressor {
 
   /// Trains on frames 0 .. frame_count - 1 of `load`, every box with its orientation (boxes with
   /// no valid depth are skipped). The uncertainty and prediction fields of `params` are kept in
-  /// the regressor, not in its model file. Throws InvalidParams for invalid params or when fewer than 10 usable
-  /// boxes were found, BadInput when a loaded frame is invalid or boxes and orientations differ
-  /// in number.
+  /// the regressor, not in its model file. Throws InvalidParams for invalid params or when fewer
+  /// than 10 usable boxes were found, BadInput when a loaded frame is invalid or boxes and
+  /// orientations differ in number.
   static std::unique_ptr<HogRegressor> train(const HogRegressorParams& params,
                                              std::size_t frame_count,
                                              const OrientationFrameLoader& load,

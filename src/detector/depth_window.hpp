@@ -43,8 +43,8 @@ class DepthAccess {
         row2_(std::move(row2)),
         col2_(std::move(col2)) {}
   int width() const { return mat_.cols; }
-  const cv::Rect& view() const { return view_; }
   int height() const { return mat_.rows; }
+  const cv::Rect& view() const { return view_; }
   bool inside(int x, int y) const { return x >= 0 && y >= 0 && x < mat_.cols && y < mat_.rows; }
   /// No bounds check: (x, y) must be inside.
   float at_unchecked(int x, int y) const {
