@@ -33,9 +33,13 @@ struct OrientationEstimate {
 /// touches a side of what the sensor sees (sensor_region: the image border, or a band without
 /// depth at it) or the image's top or bottom. A Kinect's band at the top only takes a near
 /// person's head top and leaves the silhouette whole, so it does not count.
+/// `view` is the frame's sensor_region, for callers that have it already.
+inline bool truncated_view(const cv::Rect& view, int image_height, const Box& box,
+                           double margin_px = 1.0) {
+  return touches_border(box, cv::Rect(view.x, 0, view.width, image_height), margin_px);
+}
 inline bool truncated_view(const DepthFrame& frame, const Box& box, double margin_px = 1.0) {
-  const cv::Rect view = sensor_region(frame.depth);
-  return touches_border(box, cv::Rect(view.x, 0, view.width, frame.height()), margin_px);
+  return truncated_view(sensor_region(frame.depth), frame.height(), box, margin_px);
 }
 
 /// A stage that estimates a person's orientation from their box in a depth frame.

@@ -113,11 +113,12 @@ class FeatureExtractor {
   std::size_t size() const { return raw_feature_count(p_); }
 
   // The bearing (degrees) of the ray the crop's angle is relative to, or nothing when the crop
-  // has no valid reference depth. `mirrored` may be null.
-  std::optional<double> extract(const DepthFrame& frame, const Camera& camera, const Box& box,
-                                std::vector<float>& out, std::vector<float>* mirrored) const {
-    const std::optional<Crop> c =
-        p_.virtual_camera ? virtual_crop_of(frame, camera, box) : range_crop_of(frame, camera, box);
+  // has no valid reference depth. `view` is the frame's sensor_region; `mirrored` may be null.
+  std::optional<double> extract(const DepthFrame& frame, const Camera& camera, const cv::Rect& view,
+                                const Box& box, std::vector<float>& out,
+                                std::vector<float>* mirrored) const {
+    const std::optional<Crop> c = p_.virtual_camera ? virtual_crop_of(frame, camera, box)
+                                                    : range_crop_of(frame, camera, view, box);
     if (!c) return std::nullopt;
     detail::WindowSample s;
     if (!detail::sample_depth_window(c->depth, c->window, p_.layout, s))
@@ -144,11 +145,11 @@ class FeatureExtractor {
  private:
   // The fixed-aspect window of the source image in range, relative to the torso centre's ray.
   std::optional<Crop> range_crop_of(const DepthFrame& frame, const Camera& camera,
-                                    const Box& box) const {
+                                    const cv::Rect& view, const Box& box) const {
     const Box window = crop_window(box, p_.layout);
     const cv::Rect rect = window.to_rect(frame.width(), frame.height());
     if (rect.empty()) return std::nullopt;
-    return Crop{range_crop(frame, camera.pinhole, rect),
+    return Crop{range_crop(frame, camera.pinhole, rect, view),
                 {window.x - rect.x, window.y - rect.y, window.w, window.h},
                 box.w,
                 box.h,
@@ -192,14 +193,13 @@ class FeatureExtractor {
   // it is in the image, while in depth it tilts by the ray's angle. So the crop of an off-axis
   // person looks like that of a person on the axis with the same ray-relative angle.
   static detail::DepthAccess range_crop(const DepthFrame& frame, const PinholeCamera& k,
-                                        const cv::Rect& rect) {
+                                        const cv::Rect& rect, const cv::Rect& view) {
     const auto slopes2 = [](int first, int n, double c, double f) {
       std::vector<float> out(static_cast<std::size_t>(n));
       for (int i = 0; i < n; ++i) out[i] = static_cast<float>(std::pow((first + i - c) / f, 2));
       return out;
     };
-    return detail::DepthAccess(frame, rect, sensor_region(frame.depth),
-                               slopes2(rect.y, rect.height, k.cy, k.fy),
+    return detail::DepthAccess(frame, rect, view, slopes2(rect.y, rect.height, k.cy, k.fy),
                                slopes2(rect.x, rect.width, k.cx, k.fx));
   }
 
@@ -321,9 +321,10 @@ class HogRegressorImpl final : public HogRegressor {
                                         std::to_string(camera.pinhole.width) + "x" +
                                         std::to_string(camera.pinhole.height));
     if (box.empty()) return std::nullopt;
+    const cv::Rect view = sensor_region(frame.depth);
     std::vector<float> x, xm;
     const std::optional<double> bearing =
-        extractor_.extract(frame, camera, box, x, params_.mirror_average ? &xm : nullptr);
+        extractor_.extract(frame, camera, view, box, x, params_.mirror_average ? &xm : nullptr);
     if (!bearing) return std::nullopt;
     auto [s, c] = predict(x);
     if (params_.mirror_average) {
@@ -337,8 +338,7 @@ class HogRegressorImpl final : public HogRegressor {
     const double r = std::min(1.0, std::hypot(s, c));
     e.std_deg = std::min(180.0, params_.std_at_unit_length_deg *
                                     std::pow(std::max(r, 1e-6), -params_.std_length_exponent));
-    e.truncated =
-        truncated_view(frame, box, params_.border_margin_px);
+    e.truncated = truncated_view(view, frame.height(), box, params_.border_margin_px);
     if (e.truncated)
       e.std_deg = std::min(
           180.0, std::max(params_.truncated_min_std_deg, e.std_deg * params_.truncated_std_factor));
@@ -526,11 +526,12 @@ std::unique_ptr<HogRegressor> HogRegressor::train(const HogRegressorParams& para
     if (t.boxes.size() != t.orientations_deg.size())
       throw BadInput(source, std::to_string(t.boxes.size()) + " boxes but " +
                                  std::to_string(t.orientations_deg.size()) + " orientations");
+    const cv::Rect view = sensor_region(t.frame.depth);
     for (std::size_t k = 0; k < t.boxes.size(); ++k) {
       if (t.boxes[k].empty()) continue;
       std::vector<float> f, m;
-      const std::optional<double> bearing =
-          extractor.extract(t.frame, t.camera, t.boxes[k], f, params.mirror ? &m : nullptr);
+      const std::optional<double> bearing = extractor.extract(t.frame, t.camera, view, t.boxes[k],
+                                                              f, params.mirror ? &m : nullptr);
       if (!bearing) continue;
       const double rel = wrap_deg(t.orientations_deg[k] + *bearing);
       x.push_back(std::move(f));
