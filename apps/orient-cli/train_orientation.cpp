@@ -59,6 +59,12 @@ void register_train_orientation(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--max-samples", o->hog.max_samples,
                   "hog: training samples at most (mirrored copies included)")
       ->capture_default_str();
+  cmd->add_option("--components", o->hog.components,
+                  "hog: principal components the standardised features are projected onto")
+      ->capture_default_str();
+  cmd->add_option("--gamma-scale", o->hog.gamma_scale,
+                  "hog: RBF gamma = this / raw feature count")
+      ->capture_default_str();
   cmd->add_flag("--virtual-camera", o->hog.virtual_camera,
                 "hog: compute the features from each box's virtual camera crop (an off-axis "
                 "person seen as if on the optical axis; docs/virtual-camera.md) instead of the "
