@@ -44,8 +44,9 @@ struct HogRegressorParams {
   int coarse_rows = 12;
   double coarse_range_m = 0.4;
   /// The standardised features are projected onto this many principal components of the
-  /// training set before the SVM: a small model file and cheap kernel values.
-  int components = 32;
+  /// training set before the SVM: a small model file and cheap kernel values. 48 rather than 32
+  /// once the training has four 2000-frame sets (docs/orientation-regressor.md, "Training").
+  int components = 48;
   /// Where the crop comes from. false: the fixed-aspect window of the source image, in range, and
   /// the bearing of the torso centre's ray. true: the box's virtual camera crop
   /// (virtual_camera.hpp; layout.window_height_px square, edge-midpoint fit, margin 1.05, zero
@@ -58,14 +59,14 @@ struct HogRegressorParams {
   // Training.
   /// Training samples at most (mirrored copies included), taken evenly from those collected:
   /// bounds the support vectors (nearly every sample becomes one), hence the model's size and
-  /// the time per estimate. 12000 takes all of a 2000-frame `train` set with its labelled and
-  /// its detected boxes (train-orientation --detector).
-  std::size_t max_samples = 12000;
+  /// the time per estimate. 40000 takes all of four 2000-frame `train` sets with their labelled
+  /// and their detected boxes (train-orientation --detector).
+  std::size_t max_samples = 40000;
   /// Each training crop is also used mirrored, with r -> -r.
   bool mirror = true;
   /// RBF kernel exp(-gamma |z - z'|^2) on the projected features: gamma = gamma_scale / raw
-  /// feature count (16 / 930 for the defaults; tuned on held-out simulated subjects).
-  double gamma_scale = 16.0;
+  /// feature count (11 / 1010 for the defaults; tuned on held-out simulated subjects).
+  double gamma_scale = 11.0;
   double svm_c = 4.0;         ///< SVR cost C (not binding at the defaults)
   double svr_epsilon = 0.05;  ///< SVR insensitive zone on sin and cos (0.05 ~ 3 degrees)
 
