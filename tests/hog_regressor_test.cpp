@@ -65,10 +65,10 @@ class HogRegressorTest : public ::testing::Test {
   static void SetUpTestSuite() {
     const std::vector<Sample> train = render("static", 101, 288);
     const OrientationFrameLoader load = loader_of(train);
-    model_ = HogRegressor::train({}, train.size(), load).release();
-    HogRegressorParams v;
-    v.virtual_camera = true;
-    virtual_model_ = HogRegressor::train(v, train.size(), load).release();
+    HogRegressorParams range;
+    range.virtual_camera = false;
+    model_ = HogRegressor::train(range, train.size(), load).release();
+    virtual_model_ = HogRegressor::train({}, train.size(), load).release();
   }
   static void TearDownTestSuite() {
     delete model_;

@@ -65,10 +65,10 @@ void register_train_orientation(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--gamma-scale", o->hog.gamma_scale,
                   "hog: RBF gamma = this / raw feature count")
       ->capture_default_str();
-  cmd->add_flag("--virtual-camera", o->hog.virtual_camera,
-                "hog: compute the features from each box's virtual camera crop (an off-axis "
-                "person seen as if on the optical axis; docs/virtual-camera.md) instead of the "
-                "range crop; the model file records it");
+  cmd->add_flag("!--range-crops", o->hog.virtual_camera,
+                "hog: compute the features from the range crop of the source image instead of "
+                "each box's virtual camera crop (an off-axis person seen as if on the optical "
+                "axis; docs/virtual-camera.md); the model file records it");
   cmd->add_option("--detector", o->detector,
                   "Also train on the boxes this detector model finds around the labelled people "
                   "(IoU >= 0.5 with the label's box): the regressor then knows the detector's "

@@ -53,8 +53,9 @@ struct HogRegressorParams {
   /// roll), in depth along the virtual axis, its central layout-sized window, and the bearing of
   /// the virtual axis: an off-axis person is seen without perspective stretching
   /// (docs/virtual-camera.md). Needs layout.window_width_px <= layout.window_height_px. A model
-  /// file records it; load takes the file's value.
-  bool virtual_camera = false;
+  /// file records it; load takes the file's value. true since the training has 8000 frames: then
+  /// it beats range crops everywhere (docs/orientation-regressor.md, "Training").
+  bool virtual_camera = true;
 
   // Training.
   /// Training samples at most (mirrored copies included), taken evenly from those collected:
