@@ -12,7 +12,9 @@
 // SVM learns r = wrap(alpha + bearing), where bearing = atan2(x, y) of the box's torso centre ray
 // in G (+ = image right), and estimate() returns alpha = wrap(r - bearing): an off-axis person
 // is not biased by the ray's angle. In depth along the optical axis a surface facing the ray
-// tilts by the bearing; in range it does not, so the crop is sampled from range.
+// tilts by the bearing; in range it does not, so the crop is sampled from range. By default
+// (HogRegressorParams::virtual_camera) the crop is instead the box's virtual camera crop, which
+// also removes the perspective stretch of an off-axis person.
 //
 // Learner: the features are standardised and projected onto their leading principal components,
 // then two epsilon-SVRs (RBF kernel) predict sin r and cos r, r = atan2 of the two (no wrap at
