@@ -137,6 +137,18 @@ out("detector_model", "shipped_truncated.model", detector[:4000])
 with open(os.path.join(ROOT, "models", "orientation.model"), "rb") as f:
     orientation = f.read(6000)
 out("orientation_model", "hog_truncated.model", orientation)
+# A whole format 2 HOG model on one component: the shipped layout, two support vectors, the
+# binary sections (little-endian binary32; one byte per component of each support vector).
+hog_head = orientation[orientation.index(b"window"):orientation.index(b"support_vectors")].decode()
+hog = ("orient-orientation-hog\nversion 2\n" + hog_head.replace("components 48", "components 1") +
+       "support_vectors 2\ngamma 0.01\nrho 0.1 -0.2\n").encode()
+for name, payload in [("projection", struct.pack("<1010f", *[0.1] * 1010) +
+                       struct.pack("<1010f", *[1.0] * 1010) + struct.pack("<1010f", *[0.03] * 1010)),
+                      ("support-vectors", struct.pack("<2f", -1.0, 0.01) + bytes([0, 200])),
+                      ("coefficients", struct.pack("<4f", 0.5, -0.5, 0.25, 0.75))]:
+    hog += b"payload_bytes %d\npayload_fnv1a64 %016x\n%s\n" % (len(payload), fnv(payload),
+                                                               name.encode()) + payload
+out("orientation_model", "hog_tiny.model", hog)
 out("orientation_model", "profile_svr.model",
     model("orient-orientation-profile",
           ["method svr\nc 1\nsvr_epsilon 0.1\nstd_deg 20\ntruncated_std_factor 2\ntraining_samples 10\n"

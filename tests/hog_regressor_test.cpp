@@ -69,21 +69,35 @@ class HogRegressorTest : public ::testing::Test {
     range.virtual_camera = false;
     model_ = HogRegressor::train(range, train.size(), load).release();
     virtual_model_ = HogRegressor::train({}, train.size(), load).release();
+    HogRegressorParams basis;
+    basis.basis_size = kBasis;
+    basis_model_ = HogRegressor::train(basis, train.size(), load).release();
   }
   static void TearDownTestSuite() {
     delete model_;
     delete virtual_model_;
-    model_ = virtual_model_ = nullptr;
+    delete basis_model_;
+    model_ = virtual_model_ = basis_model_ = nullptr;
   }
   static const HogRegressor& model() { return *model_; }
   static const HogRegressor& virtual_model() { return *virtual_model_; }
+  /// Kernel ridge regression on kBasis k-means centres, virtual camera crops.
+  static const HogRegressor& basis_model() { return *basis_model_; }
+  static constexpr std::size_t kBasis = 150;
 
  private:
   static HogRegressor* model_;
   static HogRegressor* virtual_model_;
+  static HogRegressor* basis_model_;
 };
 HogRegressor* HogRegressorTest::model_ = nullptr;
 HogRegressor* HogRegressorTest::virtual_model_ = nullptr;
+HogRegressor* HogRegressorTest::basis_model_ = nullptr;
+
+std::string name_of(const HogRegressor& m) {
+  if (m.params().basis_size > 0) return "kernel ridge on a basis, virtual camera crops";
+  return m.params().virtual_camera ? "virtual camera crops" : "range crops";
+}
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -97,8 +111,8 @@ TEST_F(HogRegressorTest, ReachesTheAccuracyOfASmallModelOnUnseenSubjects) {
   // Static protocol frames of other subjects and rooms: every 3rd of 144 (12 classes x 4
   // distances x 3 subjects).
   const std::vector<Sample> test = render("static", 21, 144, 3);
-  for (const HogRegressor* m : {&model(), &virtual_model()}) {
-    SCOPED_TRACE(m->params().virtual_camera ? "virtual camera crops" : "range crops");
+  for (const HogRegressor* m : {&model(), &virtual_model(), &basis_model()}) {
+    SCOPED_TRACE(name_of(*m));
     double sum = 0.0;
     int n = 0, correct = 0;
     for (const Sample& s : test) {
@@ -109,8 +123,8 @@ TEST_F(HogRegressorTest, ReachesTheAccuracyOfASmallModelOnUnseenSubjects) {
       correct += orientation_class(e->orientation_deg) == orientation_class(s.alpha_deg);
       ++n;
     }
-    std::cout << (m->params().virtual_camera ? "virtual camera" : "range") << " crops: MAAE "
-              << sum / n << " deg, 12-class " << 100.0 * correct / n << " %\n";
+    std::cout << name_of(*m) << ": MAAE " << sum / n << " deg, 12-class " << 100.0 * correct / n
+              << " %\n";
     // Measured: range 18.0 degrees, 75 %; virtual camera 18.7 degrees, 75 % (the shipped model,
     // trained on 2000 frames of `train`, does much better: docs/orientation-regressor.md).
     EXPECT_LT(sum / n, 30.0) << "MAAE";
@@ -291,20 +305,24 @@ TEST_F(HogRegressorTest, ABoxAtTheImageBorderWidensTheUncertainty) {
 }
 
 TEST_F(HogRegressorTest, SavesAndLoadsTheSameModel) {
-  TempDir dir;
-  model().save(dir.file("a.model"));
-  const auto loaded = HogRegressor::load(dir.file("a.model"));
-  EXPECT_EQ(loaded->support_vectors(), model().support_vectors());
-  EXPECT_EQ(loaded->feature_count(), model().feature_count());
-  EXPECT_EQ(loaded->params().layout, model().params().layout);
-  loaded->save(dir.file("b.model"));
-  EXPECT_EQ(read_file(dir.file("a.model")), read_file(dir.file("b.model")));
-  for (const Sample& s : render("continuous", 24, 8, 2)) {
-    const auto a = model().estimate(s.frame, s.camera, s.box);
-    const auto b = loaded->estimate(s.frame, s.camera, s.box);
-    ASSERT_TRUE(a && b);
-    EXPECT_EQ(a->orientation_deg, b->orientation_deg);
-    EXPECT_EQ(a->std_deg, b->std_deg);
+  EXPECT_EQ(basis_model().support_vectors(), kBasis);
+  for (const HogRegressor* m : {&model(), &basis_model()}) {
+    SCOPED_TRACE(name_of(*m));
+    TempDir dir;
+    m->save(dir.file("a.model"));
+    const auto loaded = HogRegressor::load(dir.file("a.model"));
+    EXPECT_EQ(loaded->support_vectors(), m->support_vectors());
+    EXPECT_EQ(loaded->feature_count(), m->feature_count());
+    EXPECT_EQ(loaded->params().layout, m->params().layout);
+    loaded->save(dir.file("b.model"));
+    EXPECT_EQ(read_file(dir.file("a.model")), read_file(dir.file("b.model")));
+    for (const Sample& s : render("continuous", 24, 8, 2)) {
+      const auto a = m->estimate(s.frame, s.camera, s.box);
+      const auto b = loaded->estimate(s.frame, s.camera, s.box);
+      ASSERT_TRUE(a && b);
+      EXPECT_EQ(a->orientation_deg, b->orientation_deg);
+      EXPECT_EQ(a->std_deg, b->std_deg);
+    }
   }
 }
 
@@ -333,7 +351,14 @@ TEST_F(HogRegressorTest, RefusesBadModelFiles) {
   };
   expect_refused("magic.model", replaced("orient-orientation-hog", "orient-detector"),
                  "not an orient HOG orientation model");
-  expect_refused("version.model", replaced("version 1", "version 2"), "version");
+  expect_refused("version.model", replaced("version 2", "version 1"), "version");
+  const std::string count = "support_vectors " + std::to_string(model().support_vectors());
+  expect_refused("none.model", replaced(count, "support_vectors 0"), "no support vectors");
+  expect_refused(
+      "count.model",
+      replaced(count, "support_vectors " + std::to_string(model().support_vectors() + 1)),
+      "section support-vectors holds");
+  expect_refused("gamma.model", replaced("\ngamma ", "\ngamma -"), "gamma");
   expect_refused("layout.model", replaced("coarse 12 12", "coarse 4 4"), "features");
   expect_refused("params.model", replaced("cell 8", "cell 7"), "layout");
   expect_refused("target.model",
@@ -377,6 +402,9 @@ TEST(HogRegressorParams, ValidateNamesTheField) {
   EXPECT_THROW(p.validate(), InvalidParams);
   p = {};
   p.truncated_std_factor = 0.5;
+  EXPECT_THROW(p.validate(), InvalidParams);
+  p = {};
+  p.ridge = 0.0;
   EXPECT_THROW(p.validate(), InvalidParams);
   // The virtual camera's square crop is as tall as the window: a wider window does not fit.
   p = {};

@@ -62,8 +62,13 @@ void register_train_orientation(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--components", o->hog.components,
                   "hog: principal components the standardised features are projected onto")
       ->capture_default_str();
-  cmd->add_option("--gamma-scale", o->hog.gamma_scale,
-                  "hog: RBF gamma = this / raw feature count")
+  cmd->add_option("--gamma-scale", o->hog.gamma_scale, "hog: RBF gamma = this / raw feature count")
+      ->capture_default_str();
+  cmd->add_option("--basis", o->hog.basis_size,
+                  "hog: 0 = epsilon-SVRs keeping every support vector; N = kernel ridge "
+                  "regression on N k-means centres (a small, fast model)")
+      ->capture_default_str();
+  cmd->add_option("--ridge", o->hog.ridge, "hog with --basis N: the kernel ridge penalty")
       ->capture_default_str();
   cmd->add_flag("!--range-crops", o->hog.virtual_camera,
                 "hog: compute the features from the range crop of the source image instead of "
@@ -143,7 +148,10 @@ void register_train_orientation(CLI::App& app, const GlobalOptions& g) {
       if (done == total && !announced) {
         bar.finish();
         announced = true;
-        if (!g.quiet) std::cerr << "train-orientation: libsvm\n";
+        if (!g.quiet)
+          std::cerr << "train-orientation: "
+                    << (o->method == "hog" && o->hog.basis_size > 0 ? "kernel ridge" : "libsvm")
+                    << "\n";
       }
     };
     std::cout << "method:            " << o->method << "\n"
@@ -156,7 +164,8 @@ void register_train_orientation(CLI::App& app, const GlobalOptions& g) {
       model->save(o->out);
       report_detected();
       std::cout << "features:          " << model->feature_count() << "\n"
-                << "support vectors:   " << model->support_vectors() << "\n";
+                << (o->hog.basis_size > 0 ? "basis vectors:     " : "support vectors:   ")
+                << model->support_vectors() << "\n";
     } else {
       ProfileRegressorParams p;
       p.method = o->method == "profile-svc" ? ProfileRegressorParams::Method::svc12

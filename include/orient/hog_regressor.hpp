@@ -70,6 +70,11 @@ struct HogRegressorParams {
   /// RBF kernel exp(-gamma |z - z'|^2) on the projected features: gamma = gamma_scale / raw
   /// feature count (11 / 1010 for the defaults; tuned on held-out simulated subjects).
   double gamma_scale = 11.0;
+  /// 0: libsvm's epsilon-SVRs (svm_c, svr_epsilon), every support vector kept. N > 0: kernel ridge
+  /// regression on a basis of N k-means centres of the training samples (a Nystroem
+  /// approximation; ridge is its penalty): the model holds N vectors, whatever the sample count.
+  std::size_t basis_size = 0;
+  double ridge = 0.1;
   double svm_c = 4.0;         ///< SVR cost C (not binding at the defaults)
   double svr_epsilon = 0.05;  ///< SVR insensitive zone on sin and cos (0.05 ~ 3 degrees)
 
@@ -99,13 +104,16 @@ struct HogRegressorParams {
 
 /// The default OrientationRegressor (name "hog-svr").
 ///
-/// Model file (text, detail::ModelFileWriter): magic `orient-orientation-hog`, version 1, a
+/// Model file (detail::ModelFileWriter): magic `orient-orientation-hog`, version 2, a text
 /// header with every feature parameter (layout, coarse grid, feature and component counts, the
 /// target: `sin_cos_of_ray_relative_angle` for range crops,
 /// `sin_cos_of_virtual_axis_relative_angle` for virtual camera crops, which is how a file records
-/// HogRegressorParams::virtual_camera), then the sections `projection` (per raw feature mean and
-/// standard deviation, then the principal components) and `libsvm-sin`, `libsvm-cos` (libsvm's own
-/// model text of the two epsilon-SVRs over the components; svm-predict can read them).
+/// HogRegressorParams::virtual_camera), the support vector count, the RBF gamma and the two SVRs'
+/// rho (sine, cosine); then three binary sections, numbers little-endian binary32:
+/// `projection` (per raw feature mean, then standard deviation, then the principal components row
+/// by row), `support-vectors` (per component offset, then step, then one byte per component of
+/// each support vector: value = offset + byte * step) and `coefficients` (per support vector its
+/// sine and cosine SVR coefficient). Version 1 files (libsvm text) are refused: retrain.
 class HogRegressor : public OrientationRegressor {
  public:
   using Params = HogRegressorParams;
@@ -121,10 +129,10 @@ class HogRegressor : public OrientationRegressor {
                                              const OrientationTrainingProgress& progress = {});
 
   /// Throws BadInput(path, reason) for a missing, unreadable, truncated or corrupt file, a wrong
-  /// magic or version, an invalid or inconsistent feature layout or a payload that is not an
-  /// RBF epsilon-SVR over the model's components. `runtime` supplies what the file does not
-  /// store: the prediction and uncertainty fields (its feature fields are ignored, the file's are
-  /// used; its training fields are kept as given).
+  /// magic or version, an invalid or inconsistent feature layout or a section whose size or
+  /// values do not fit the header. `runtime` supplies what the file does not store: the
+  /// prediction and uncertainty fields (its feature fields are ignored, the file's are used; its
+  /// training fields are kept as given).
   static std::unique_ptr<HogRegressor> load(const std::string& path,
                                             const HogRegressorParams& runtime = {});
   /// Throws BadInput(path, reason) when the file cannot be written.

@@ -1,6 +1,7 @@
 // HogRegressor: HOG + coarse range features of the box's crop, projected on principal components,
-// two RBF epsilon-SVRs on the sine and cosine of the ray-relative angle, evaluated densely over
-// their merged support vectors.
+// two RBF epsilon-SVRs (or kernel ridge regressions on a k-means basis) on the sine and cosine of
+// the ray-relative angle, evaluated densely over their merged support vectors, stored one byte
+// per component.
 #include "orient/hog_regressor.hpp"
 
 #include <svm.h>
@@ -8,11 +9,10 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <locale>
+#include <cstdint>
+#include <cstring>
 #include <opencv2/core.hpp>
-#include <sstream>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -33,7 +33,7 @@ using detail::ModelFileReader;
 using detail::ModelFileWriter;
 
 constexpr const char* kMagic = "orient-orientation-hog";
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;
 constexpr std::size_t kMinTrainingBoxes = 10;
 // The model file's target line also records the crop source (HogRegressorParams::virtual_camera).
 constexpr const char* kRangeTarget = "sin_cos_of_ray_relative_angle";
@@ -121,8 +121,7 @@ class FeatureExtractor {
                                                     : range_crop_of(frame, camera, view, box);
     if (!c) return std::nullopt;
     detail::WindowSample s;
-    if (!detail::sample_depth_window(c->depth, c->window, p_.layout, s))
-      return std::nullopt;
+    if (!detail::sample_depth_window(c->depth, c->window, p_.layout, s)) return std::nullopt;
     const std::vector<float> coarse = coarse_range(s);
     // The box's metric size at the torso's depth: side-on people are narrow.
     const float size_m[2] = {static_cast<float>(c->width_px * s.reference_depth_m / c->fx),
@@ -235,11 +234,41 @@ class FeatureExtractor {
 
 using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// Shortest text that reads back to exactly `v`: the model's floats are stored as floats.
-std::string float_text(float v) {
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+// The model file's binary sections: little-endian binary32 and bytes, whatever the host.
+void put_f32(std::string& out, float v) {
+  std::uint32_t u = 0;
+  std::memcpy(&u, &v, sizeof u);
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((u >> (8 * i)) & 0xffu));
 }
+
+class BinaryReader {
+ public:
+  BinaryReader(std::string_view bytes, const char* section, const ModelFileReader& rd)
+      : bytes_(bytes), section_(section), rd_(rd) {}
+  // Refuses a section whose size is not `expected` before anything is allocated for it.
+  void expect_size(std::size_t expected, const std::string& what) const {
+    if (bytes_.size() != expected)
+      rd_.fail(std::string("section ") + section_ + " holds " + std::to_string(bytes_.size()) +
+               " bytes, " + what + " need " + std::to_string(expected));
+  }
+  float f32() {
+    std::uint32_t u = 0;
+    for (int i = 0; i < 4; ++i)
+      u |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes_[pos_++])) << (8 * i);
+    float v = 0.0f;
+    std::memcpy(&v, &u, sizeof v);
+    if (!std::isfinite(v))
+      rd_.fail(std::string("section ") + section_ + " holds a non-finite value");
+    return v;
+  }
+  std::uint8_t u8() { return static_cast<std::uint8_t>(bytes_[pos_++]); }
+
+ private:
+  std::string_view bytes_;
+  const char* section_;
+  const ModelFileReader& rd_;
+  std::size_t pos_ = 0;
+};
 
 // Raw features -> SVM inputs: standardised (z = (x - mean) / scale), then projected onto the
 // principal components of the standardised training features. The few components keep the
@@ -253,64 +282,149 @@ struct Projection {
     return basis * (v - mean).cwiseQuotient(scale);
   }
 
-  // The section text: one line "mean scale" per raw feature, then one line per component.
-  std::string text() const {
+  // The section: binary32 mean and scale per raw feature, then the components' rows.
+  std::string bytes() const {
     std::string out;
-    for (Eigen::Index j = 0; j < mean.size(); ++j)
-      out += float_text(mean[j]) + ' ' + float_text(scale[j]) + '\n';
-    for (Eigen::Index r = 0; r < basis.rows(); ++r) {
-      for (Eigen::Index j = 0; j < basis.cols(); ++j)
-        out += (j ? " " : "") + float_text(basis(r, j));
-      out += '\n';
-    }
+    for (Eigen::Index j = 0; j < mean.size(); ++j) put_f32(out, mean[j]);
+    for (Eigen::Index j = 0; j < scale.size(); ++j) put_f32(out, scale[j]);
+    for (Eigen::Index i = 0; i < basis.size(); ++i) put_f32(out, basis.data()[i]);
     return out;
   }
 
-  static Projection parse(std::string_view text, std::size_t features, std::size_t components,
+  static Projection parse(std::string_view bytes, std::size_t features, std::size_t components,
                           const ModelFileReader& rd) {
-    std::istringstream in{std::string(text)};
-    in.imbue(std::locale::classic());
+    BinaryReader in(bytes, "projection", rd);
+    in.expect_size(4 * features * (components + 2), std::to_string(features) + " features and " +
+                                                        std::to_string(components) + " components");
     const auto n = static_cast<Eigen::Index>(features);
     Projection p;
     p.mean.resize(n);
     p.scale.resize(n);
     p.basis.resize(static_cast<Eigen::Index>(components), n);
-    for (Eigen::Index j = 0; j < n; ++j) in >> p.mean[j] >> p.scale[j];
-    for (Eigen::Index r = 0; r < p.basis.rows(); ++r)
-      for (Eigen::Index j = 0; j < n; ++j) in >> p.basis(r, j);
-    std::string extra;
-    if (!in || (in >> extra))
-      rd.fail("the projection section does not hold " + std::to_string(features) +
-              " feature scales and " + std::to_string(components) + " components");
-    if (!p.mean.allFinite() || !p.basis.allFinite() || !p.scale.allFinite() ||
-        !(p.scale.array() > 0.0f).all())
-      rd.fail("the projection section holds unusable values");
+    for (Eigen::Index j = 0; j < n; ++j) p.mean[j] = in.f32();
+    for (Eigen::Index j = 0; j < n; ++j) p.scale[j] = in.f32();
+    for (Eigen::Index i = 0; i < p.basis.size(); ++i) p.basis.data()[i] = in.f32();
+    if (!(p.scale.array() > 0.0f).all()) rd.fail("the projection holds a scale that is not > 0");
     return p;
   }
 };
 
-// One epsilon-SVR's part of the merged dense model: a coefficient per merged support vector.
-struct DenseSvr {
-  Eigen::VectorXf coef;
-  double rho = 0.0;
+// The two SVRs' merged support vectors (they share most of theirs), one byte per component:
+// v = lo + code * step, with lo and step per component spanning the vectors' range. It is what
+// keeps the shipped model small (a quarter of binary32) and costs nothing measurable
+// (docs/orientation-regressor.md, "Model size").
+struct SupportVectors {
+  Eigen::VectorXf lo, step;         ///< per component
+  std::vector<std::uint8_t> codes;  ///< row-major, one row per support vector
+
+  std::size_t rows() const { return codes.size() / static_cast<std::size_t>(lo.size()); }
+
+  static SupportVectors quantise(const RowMatrix& sv) {
+    SupportVectors q;
+    q.lo = sv.colwise().minCoeff().transpose();
+    q.step = (sv.colwise().maxCoeff().transpose() - q.lo) / 255.0f;
+    q.codes.reserve(static_cast<std::size_t>(sv.size()));
+    for (Eigen::Index r = 0; r < sv.rows(); ++r)
+      for (Eigen::Index c = 0; c < sv.cols(); ++c)
+        q.codes.push_back(q.step[c] > 0.0f
+                              ? static_cast<std::uint8_t>(std::clamp(
+                                    std::lround((sv(r, c) - q.lo[c]) / q.step[c]), 0L, 255L))
+                              : 0);
+    return q;
+  }
+
+  RowMatrix decoded() const {
+    const auto n = lo.size();
+    RowMatrix sv(static_cast<Eigen::Index>(rows()), n);
+    for (Eigen::Index r = 0; r < sv.rows(); ++r)
+      for (Eigen::Index c = 0; c < n; ++c)
+        sv(r, c) = lo[c] + static_cast<float>(codes[static_cast<std::size_t>(r * n + c)]) * step[c];
+    return sv;
+  }
+
+  // The section: binary32 lo and step per component, then the codes row by row.
+  std::string bytes() const {
+    std::string out;
+    for (Eigen::Index c = 0; c < lo.size(); ++c) put_f32(out, lo[c]);
+    for (Eigen::Index c = 0; c < step.size(); ++c) put_f32(out, step[c]);
+    out.append(codes.begin(), codes.end());
+    return out;
+  }
+
+  static SupportVectors parse(std::string_view bytes, std::size_t count, std::size_t components,
+                              const ModelFileReader& rd) {
+    BinaryReader in(bytes, "support-vectors", rd);
+    if (count > bytes.size() / components)
+      rd.fail("section support-vectors is too short for " + std::to_string(count) +
+              " support vectors");
+    in.expect_size(8 * components + count * components,
+                   std::to_string(count) + " support vectors of " + std::to_string(components) +
+                       " components");
+    SupportVectors q;
+    const auto n = static_cast<Eigen::Index>(components);
+    q.lo.resize(n);
+    q.step.resize(n);
+    for (Eigen::Index c = 0; c < n; ++c) q.lo[c] = in.f32();
+    for (Eigen::Index c = 0; c < n; ++c) q.step[c] = in.f32();
+    if (!(q.step.array() >= 0.0f).all()) rd.fail("section support-vectors has a negative step");
+    q.codes.resize(count * components);
+    for (std::uint8_t& b : q.codes) b = in.u8();
+    return q;
+  }
 };
+
+// The two epsilon-SVRs over the shared support vectors: f_k(v) = sum_i coef(i, k) K(sv_i, v) -
+// rho_k with K = exp(-gamma |sv_i - v|^2); k = 0 the sine, 1 the cosine.
+struct DenseSvrs {
+  SupportVectors sv;
+  Eigen::Matrix<float, Eigen::Dynamic, 2> coef;
+  Eigen::Vector2d rho;
+  double gamma = 0.0;
+};
+
+// The dense form of two trained libsvm RBF epsilon-SVRs over the same inputs.
+DenseSvrs merge(const svm_model& sin_model, const svm_model& cos_model, std::size_t components) {
+  const svm_model* models[2] = {&sin_model, &cos_model};
+  std::unordered_map<std::string, int> row_of;
+  std::vector<std::vector<float>> rows;
+  std::vector<std::pair<int, int>> entries[2];  // (row, index into sv_coef)
+  for (int k = 0; k < 2; ++k) {
+    const svm_model& m = *models[k];
+    for (int i = 0; i < m.l; ++i) {
+      std::vector<float> v(components, 0.0f);
+      for (const svm_node* p = m.SV[i]; p->index != -1; ++p)
+        v[static_cast<std::size_t>(p->index - 1)] = static_cast<float>(p->value);
+      const std::string key(reinterpret_cast<const char*>(v.data()), components * sizeof(float));
+      const auto [it, added] = row_of.emplace(key, static_cast<int>(rows.size()));
+      if (added) rows.push_back(std::move(v));
+      entries[k].push_back({it->second, i});
+    }
+  }
+  RowMatrix sv(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(components));
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    sv.row(static_cast<Eigen::Index>(r)) =
+        Eigen::Map<const Eigen::RowVectorXf>(rows[r].data(), static_cast<Eigen::Index>(components));
+  DenseSvrs d;
+  d.sv = SupportVectors::quantise(sv);
+  d.coef = Eigen::Matrix<float, Eigen::Dynamic, 2>::Zero(sv.rows(), 2);
+  for (int k = 0; k < 2; ++k) {
+    for (const auto& [row, i] : entries[k])
+      d.coef(row, k) += static_cast<float>(models[k]->sv_coef[0][i]);
+    d.rho[k] = models[k]->rho[0];
+  }
+  d.gamma = sin_model.param.gamma;
+  return d;
+}
 
 class HogRegressorImpl final : public HogRegressor {
  public:
-  HogRegressorImpl(const HogRegressorParams& params, Projection projection, std::string sin_text,
-                   std::string cos_text, const std::string& source)
+  HogRegressorImpl(const HogRegressorParams& params, Projection projection, DenseSvrs svrs)
       : params_(params),
         extractor_(params),
         projection_(std::move(projection)),
-        sin_text_(std::move(sin_text)),
-        cos_text_(std::move(cos_text)) {
-    const detail::SvmModelPtr s = detail::svm_model_from_text(sin_text_, source);
-    const detail::SvmModelPtr c = detail::svm_model_from_text(cos_text_, source);
-    gamma_ = check_svr(*s, source, "libsvm-sin");
-    if (check_svr(*c, source, "libsvm-cos") != gamma_)
-      throw BadInput(source, "the two SVRs' gamma differ");
-    merge({s.get(), c.get()}, source);
-  }
+        svrs_(std::move(svrs)),
+        sv_(svrs_.sv.decoded()),
+        sv_sq_(sv_.rowwise().squaredNorm()) {}
 
   std::optional<OrientationEstimate> estimate(const DepthFrame& frame, const Camera& camera,
                                               const Box& box) const override {
@@ -350,87 +464,49 @@ class HogRegressorImpl final : public HogRegressor {
   void save(const std::string& path) const override {
     ModelFileWriter w(kMagic, kFormatVersion);
     detail::write_layout(w, params_.layout);
+    const auto bits = [](const Eigen::Matrix<float, Eigen::Dynamic, 2>& coef) {
+      std::string out;
+      for (Eigen::Index i = 0; i < coef.rows(); ++i) {
+        put_f32(out, coef(i, 0));
+        put_f32(out, coef(i, 1));
+      }
+      return out;
+    };
     w.header("coarse", params_.coarse_cols, params_.coarse_rows)
         .header("coarse_range_m", params_.coarse_range_m)
         .header("features", extractor_.size())
         .header("components", params_.components)
         .header("target", params_.virtual_camera ? kVirtualTarget : kRangeTarget)
-        .section("projection", projection_.text())
-        .section("libsvm-sin", sin_text_)
-        .section("libsvm-cos", cos_text_)
+        .header("support_vectors", svrs_.sv.rows())
+        .header("gamma", svrs_.gamma)
+        .header("rho", svrs_.rho[0], svrs_.rho[1])
+        .section("projection", projection_.bytes())
+        .section("support-vectors", svrs_.sv.bytes())
+        .section("coefficients", bits(svrs_.coef))
         .save(path);
   }
 
   const HogRegressorParams& params() const override { return params_; }
-  std::size_t support_vectors() const override { return static_cast<std::size_t>(sv_.rows()); }
+  std::size_t support_vectors() const override { return svrs_.sv.rows(); }
   std::size_t feature_count() const override { return extractor_.size(); }
 
  private:
-  // The RBF gamma of a libsvm model that must be an epsilon-SVR over this feature count.
-  double check_svr(const svm_model& m, const std::string& source, const char* section) const {
-    if (m.param.svm_type != EPSILON_SVR || m.param.kernel_type != RBF)
-      throw BadInput(source, std::string(section) + " is not an RBF epsilon-SVR");
-    if (m.l < 1) throw BadInput(source, std::string(section) + " has no support vectors");
-    for (int i = 0; i < m.l; ++i)
-      for (const svm_node* p = m.SV[i]; p->index != -1; ++p)
-        if (p->index < 1 || p->index > params_.components)
-          throw BadInput(source, std::string(section) + " has feature index " +
-                                     std::to_string(p->index) + " outside 1.." +
-                                     std::to_string(params_.components));
-    return m.param.gamma;
-  }
-
-  // One dense row per distinct support vector of the models (the SVRs share most of theirs).
-  void merge(const std::vector<const svm_model*>& models, const std::string& source) {
-    const auto n = static_cast<std::size_t>(params_.components);
-    std::unordered_map<std::string, int> row_of;
-    std::vector<std::vector<float>> rows;
-    std::vector<std::vector<std::pair<int, double>>> coefs(models.size());
-    for (std::size_t k = 0; k < models.size(); ++k) {
-      const svm_model& m = *models[k];
-      for (int i = 0; i < m.l; ++i) {
-        std::vector<float> v(n, 0.0f);
-        for (const svm_node* p = m.SV[i]; p->index != -1; ++p)
-          v[static_cast<std::size_t>(p->index - 1)] = static_cast<float>(p->value);
-        const std::string key(reinterpret_cast<const char*>(v.data()), n * sizeof(float));
-        const auto [it, added] = row_of.emplace(key, static_cast<int>(rows.size()));
-        if (added) rows.push_back(std::move(v));
-        coefs[k].push_back({it->second, m.sv_coef[0][i]});
-      }
-    }
-    sv_.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(n));
-    for (std::size_t r = 0; r < rows.size(); ++r)
-      sv_.row(static_cast<Eigen::Index>(r)) =
-          Eigen::Map<const Eigen::RowVectorXf>(rows[r].data(), static_cast<Eigen::Index>(n));
-    sv_sq_ = sv_.rowwise().squaredNorm();
-    for (std::size_t k = 0; k < models.size(); ++k) {
-      DenseSvr d;
-      d.coef = Eigen::VectorXf::Zero(sv_.rows());
-      for (const auto& [row, c] : coefs[k]) d.coef[row] += static_cast<float>(c);
-      d.rho = models[k]->rho[0];
-      if (!std::isfinite(d.rho)) throw BadInput(source, "an SVR's rho is not finite");
-      svr_.push_back(std::move(d));
-    }
-  }
-
   // (sin, cos) of the ray-relative angle for raw features x.
   std::pair<double, double> predict(const std::vector<float>& x) const {
     const Eigen::VectorXf v = projection_.apply(x);
     const Eigen::VectorXf d2 =
         ((sv_sq_.array() + v.squaredNorm()) - 2.0f * (sv_ * v).array()).max(0.0f).matrix();
-    const Eigen::VectorXf k = (d2.array() * static_cast<float>(-gamma_)).exp().matrix();
-    return {static_cast<double>(svr_[0].coef.dot(k)) - svr_[0].rho,
-            static_cast<double>(svr_[1].coef.dot(k)) - svr_[1].rho};
+    const Eigen::VectorXf k = (d2.array() * static_cast<float>(-svrs_.gamma)).exp().matrix();
+    const Eigen::Vector2f f = svrs_.coef.transpose() * k;
+    return {static_cast<double>(f[0]) - svrs_.rho[0], static_cast<double>(f[1]) - svrs_.rho[1]};
   }
 
   HogRegressorParams params_;
   FeatureExtractor extractor_;
   Projection projection_;
-  std::string sin_text_, cos_text_;
-  double gamma_ = 0.0;
-  RowMatrix sv_;
+  DenseSvrs svrs_;
+  RowMatrix sv_;  ///< svrs_.sv decoded
   Eigen::VectorXf sv_sq_;
-  std::vector<DenseSvr> svr_;  ///< sin, cos
 };
 
 // Standardisation and the leading principal components of the standardised samples.
@@ -471,6 +547,95 @@ svm_problem make_problem(const std::vector<std::vector<float>>& x, std::vector<s
   return svm_problem{static_cast<int>(x.size()), y.data(), rows.data()};
 }
 
+// The targets of the two regressions: sin and cos of the ray-relative angles, degrees.
+Eigen::Matrix<double, Eigen::Dynamic, 2> sin_cos(const std::vector<double>& r_deg) {
+  Eigen::Matrix<double, Eigen::Dynamic, 2> y(static_cast<Eigen::Index>(r_deg.size()), 2);
+  for (std::size_t i = 0; i < r_deg.size(); ++i) {
+    y(static_cast<Eigen::Index>(i), 0) = std::sin(deg2rad(r_deg[i]));
+    y(static_cast<Eigen::Index>(i), 1) = std::cos(deg2rad(r_deg[i]));
+  }
+  return y;
+}
+
+// libsvm's RBF epsilon-SVRs on every sample; nearly all become support vectors.
+DenseSvrs fit_svrs(const std::vector<std::vector<float>>& zs, const std::vector<double>& rs,
+                   double gamma, const HogRegressorParams& params) {
+  svm_parameter param{};
+  param.svm_type = EPSILON_SVR;
+  param.kernel_type = RBF;
+  param.gamma = gamma;
+  param.C = params.svm_c;
+  param.p = params.svr_epsilon;
+  param.eps = 1e-3;
+  param.cache_size = 500;
+  param.shrinking = 1;
+  std::vector<svm_node> nodes;
+  std::vector<svm_node*> rows;
+  std::vector<double> y(zs.size());
+  const svm_problem problem = make_problem(zs, nodes, rows, y);
+  const auto targets = sin_cos(rs);
+  detail::SvmModelPtr models[2];
+  for (int k = 0; k < 2; ++k) {
+    for (std::size_t i = 0; i < zs.size(); ++i) y[i] = targets(static_cast<Eigen::Index>(i), k);
+    models[k] = detail::svm_train_checked(problem, param);
+  }
+  return merge(*models[0], *models[1], static_cast<std::size_t>(params.components));
+}
+
+// exp(-gamma |a_i - b_j|^2) for the rows of a and b.
+Eigen::MatrixXd rbf(const RowMatrix& a, const RowMatrix& b, double gamma) {
+  const Eigen::VectorXd a2 = a.rowwise().squaredNorm().cast<double>();
+  const Eigen::VectorXd b2 = b.rowwise().squaredNorm().cast<double>();
+  Eigen::MatrixXd k = -2.0 * (a * b.transpose()).cast<double>();
+  k.colwise() += a2;
+  k.rowwise() += b2.transpose();
+  return (k.array().max(0.0) * -gamma).exp().matrix();
+}
+
+// Kernel ridge regression on a Nystroem basis (Williams and Seeger, NIPS 2001): the basis is
+// basis_size k-means centres c_j of the samples z_i (cv::kmeans, started from evenly spaced
+// samples), f(z) = sum_j beta_j K(c_j, z) + mean(y), and beta minimises
+// |K_nm beta - (y - mean(y))|^2 + ridge beta' K_mm beta:
+// beta = (K_nm' K_nm + ridge K_mm)^-1 K_nm' (y - mean(y)). A few thousand centres do the work
+// of every sample as a support vector (docs/orientation-regressor.md, "Model size").
+DenseSvrs fit_nystroem(const std::vector<std::vector<float>>& zs, const std::vector<double>& rs,
+                       double gamma, const HogRegressorParams& params) {
+  const auto n = static_cast<int>(zs.size()), d = static_cast<int>(zs.front().size());
+  const int m = std::min(n, static_cast<int>(params.basis_size));
+  RowMatrix z(n, d);
+  for (int i = 0; i < n; ++i)
+    z.row(i) = Eigen::Map<const Eigen::RowVectorXf>(zs[static_cast<std::size_t>(i)].data(), d);
+  RowMatrix seeds(m, d);
+  for (int j = 0; j < m; ++j)
+    seeds.row(j) = z.row(static_cast<int>(static_cast<long long>(j) * n / m));
+  cv::Mat labels(n, 1, CV_32S);
+  {
+    const Eigen::MatrixXf near =
+        (-2.0f * (z * seeds.transpose())).rowwise() + seeds.rowwise().squaredNorm().transpose();
+    for (int i = 0; i < n; ++i) near.row(i).minCoeff(&labels.at<int>(i));
+  }
+  cv::Mat data(n, d, CV_32F, z.data()), centres;
+  cv::kmeans(data, m, labels, cv::TermCriteria(cv::TermCriteria::COUNT, 10, 0.0), 1,
+             cv::KMEANS_USE_INITIAL_LABELS, centres);
+  RowMatrix c = Eigen::Map<const RowMatrix>(centres.ptr<float>(), m, d);
+
+  const Eigen::Matrix<double, Eigen::Dynamic, 2> y = sin_cos(rs);
+  const Eigen::RowVector2d mean = y.colwise().mean();
+  const Eigen::MatrixXd k_nm = rbf(z, c, gamma);
+  Eigen::MatrixXd a = params.ridge * rbf(c, c, gamma);
+  a.selfadjointView<Eigen::Lower>().rankUpdate(k_nm.transpose());
+  const Eigen::MatrixXd beta =
+      a.selfadjointView<Eigen::Lower>().ldlt().solve(k_nm.transpose() * (y.rowwise() - mean));
+  if (!beta.allFinite())
+    throw InvalidParams("HogRegressor::train: the kernel ridge system is singular; raise ridge");
+  DenseSvrs out;
+  out.sv = SupportVectors::quantise(c);
+  out.coef = beta.cast<float>();
+  out.rho = -mean.transpose();
+  out.gamma = gamma;
+  return out;
+}
+
 }  // namespace
 
 HogDepthLayout HogRegressorParams::default_layout() {
@@ -496,6 +661,7 @@ void HogRegressorParams::validate() const {
   require(max_samples >= 2 * kMinTrainingBoxes, "max_samples",
           "must be at least " + std::to_string(2 * kMinTrainingBoxes));
   require(positive(gamma_scale), "gamma_scale", "must be positive");
+  require(positive(ridge), "ridge", "must be positive");
   require(positive(svm_c), "svm_c", "must be positive");
   require(std::isfinite(svr_epsilon) && svr_epsilon >= 0.0, "svr_epsilon", "must be >= 0");
   require(positive(std_at_unit_length_deg) && std_at_unit_length_deg <= 180.0,
@@ -530,8 +696,8 @@ std::unique_ptr<HogRegressor> HogRegressor::train(const HogRegressorParams& para
     for (std::size_t k = 0; k < t.boxes.size(); ++k) {
       if (t.boxes[k].empty()) continue;
       std::vector<float> f, m;
-      const std::optional<double> bearing = extractor.extract(t.frame, t.camera, view, t.boxes[k],
-                                                              f, params.mirror ? &m : nullptr);
+      const std::optional<double> bearing =
+          extractor.extract(t.frame, t.camera, view, t.boxes[k], f, params.mirror ? &m : nullptr);
       if (!bearing) continue;
       const double rel = wrap_deg(t.orientations_deg[k] + *bearing);
       x.push_back(std::move(f));
@@ -569,27 +735,11 @@ std::unique_ptr<HogRegressor> HogRegressor::train(const HogRegressorParams& para
   }
   xs.clear();
 
-  svm_parameter param{};
-  param.svm_type = EPSILON_SVR;
-  param.kernel_type = RBF;
-  param.gamma = params.gamma_scale / static_cast<double>(extractor.size());
-  param.C = params.svm_c;
-  param.p = params.svr_epsilon;
-  param.eps = 1e-3;
-  param.cache_size = 500;
-  param.shrinking = 1;
-  std::vector<svm_node> nodes;
-  std::vector<svm_node*> rows;
-  std::vector<double> y(zs.size());
-  const svm_problem problem = make_problem(zs, nodes, rows, y);
-  std::string text[2];
-  for (int k = 0; k < 2; ++k) {
-    for (std::size_t i = 0; i < zs.size(); ++i)
-      y[i] = k == 0 ? std::sin(deg2rad(rs[i])) : std::cos(deg2rad(rs[i]));
-    text[k] = detail::svm_model_text(*detail::svm_train_checked(problem, param), "trained model");
-  }
-  return std::make_unique<HogRegressorImpl>(params, projection, std::move(text[0]),
-                                            std::move(text[1]), "trained model");
+  const double gamma = params.gamma_scale / static_cast<double>(extractor.size());
+  return std::make_unique<HogRegressorImpl>(params, projection,
+                                            params.basis_size == 0
+                                                ? fit_svrs(zs, rs, gamma, params)
+                                                : fit_nystroem(zs, rs, gamma, params));
 }
 
 std::unique_ptr<HogRegressor> HogRegressor::load(const std::string& path,
@@ -615,12 +765,26 @@ std::unique_ptr<HogRegressor> HogRegressor::load(const std::string& path,
   if (features != raw_feature_count(p))
     rd.fail("header says " + std::to_string(features) + " features, the layout gives " +
             std::to_string(raw_feature_count(p)));
-  const Projection projection = Projection::parse(rd.section("projection"), features,
-                                                  static_cast<std::size_t>(p.components), rd);
-  std::string sin_text(rd.section("libsvm-sin")), cos_text(rd.section("libsvm-cos"));
+  const auto components = static_cast<std::size_t>(p.components);
+  DenseSvrs svrs;
+  std::size_t count = 0;
+  rd.values("support_vectors", count);
+  rd.values("gamma", svrs.gamma);
+  rd.values("rho", svrs.rho[0], svrs.rho[1]);
+  if (count < 1) rd.fail("the model has no support vectors");
+  if (!(std::isfinite(svrs.gamma) && svrs.gamma > 0.0)) rd.fail("gamma must be positive");
+  if (!svrs.rho.allFinite()) rd.fail("rho is not finite");
+  Projection projection = Projection::parse(rd.section("projection"), features, components, rd);
+  svrs.sv = SupportVectors::parse(rd.section("support-vectors"), count, components, rd);
+  BinaryReader coef(rd.section("coefficients"), "coefficients", rd);
+  coef.expect_size(8 * count, std::to_string(count) + " support vectors' two coefficients");
+  svrs.coef.resize(static_cast<Eigen::Index>(count), 2);
+  for (Eigen::Index i = 0; i < svrs.coef.rows(); ++i) {
+    svrs.coef(i, 0) = coef.f32();
+    svrs.coef(i, 1) = coef.f32();
+  }
   rd.finish();
-  return std::make_unique<HogRegressorImpl>(p, projection, std::move(sin_text), std::move(cos_text),
-                                            path);
+  return std::make_unique<HogRegressorImpl>(p, std::move(projection), std::move(svrs));
 }
 
 }  // namespace orient
