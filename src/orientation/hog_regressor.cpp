@@ -373,8 +373,9 @@ struct SupportVectors {
   }
 };
 
-// The two epsilon-SVRs over the shared support vectors: f_k(v) = sum_i coef(i, k) K(sv_i, v) -
-// rho_k with K = exp(-gamma |sv_i - v|^2); k = 0 the sine, 1 the cosine.
+// The two regressions (epsilon-SVRs, or kernel ridge on a basis) over shared support vectors:
+// f_k(v) = sum_i coef(i, k) K(sv_i, v) - rho_k with K = exp(-gamma |sv_i - v|^2); k = 0 the sine,
+// 1 the cosine.
 struct DenseSvrs {
   SupportVectors sv;
   Eigen::Matrix<float, Eigen::Dynamic, 2> coef;
