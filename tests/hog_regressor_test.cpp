@@ -125,8 +125,9 @@ TEST_F(HogRegressorTest, ReachesTheAccuracyOfASmallModelOnUnseenSubjects) {
     }
     std::cout << name_of(*m) << ": MAAE " << sum / n << " deg, 12-class " << 100.0 * correct / n
               << " %\n";
-    // Measured: range 18.0 degrees, 75 %; virtual camera 18.7 degrees, 75 % (the shipped model,
-    // trained on 2000 frames of `train`, does much better: docs/orientation-regressor.md).
+    // Measured: range 18.7 degrees, 75 %; virtual camera 21.6 degrees, 85 %; kernel ridge 21.2
+    // degrees, 83 % (the shipped model, trained on 8000 frames of `train`, does much better:
+    // docs/orientation-regressor.md).
     EXPECT_LT(sum / n, 30.0) << "MAAE";
     EXPECT_GE(static_cast<double>(correct) / n, 0.65) << "12-class accuracy";
   }

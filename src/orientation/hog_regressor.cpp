@@ -583,14 +583,17 @@ DenseSvrs fit_svrs(const std::vector<std::vector<float>>& zs, const std::vector<
   return merge(*models[0], *models[1], static_cast<std::size_t>(params.components));
 }
 
+// |a_i - b_j|^2 for the rows of a and b.
+Eigen::MatrixXf squared_distances(const RowMatrix& a, const RowMatrix& b) {
+  Eigen::MatrixXf d = -2.0f * (a * b.transpose());
+  d.colwise() += a.rowwise().squaredNorm();
+  d.rowwise() += b.rowwise().squaredNorm().transpose();
+  return d.cwiseMax(0.0f);
+}
+
 // exp(-gamma |a_i - b_j|^2) for the rows of a and b.
 Eigen::MatrixXd rbf(const RowMatrix& a, const RowMatrix& b, double gamma) {
-  const Eigen::VectorXd a2 = a.rowwise().squaredNorm().cast<double>();
-  const Eigen::VectorXd b2 = b.rowwise().squaredNorm().cast<double>();
-  Eigen::MatrixXd k = -2.0 * (a * b.transpose()).cast<double>();
-  k.colwise() += a2;
-  k.rowwise() += b2.transpose();
-  return (k.array().max(0.0) * -gamma).exp().matrix();
+  return (squared_distances(a, b).cast<double>() * -gamma).array().exp().matrix();
 }
 
 // Kernel ridge regression on a Nystroem basis (Williams and Seeger, NIPS 2001): the basis is
@@ -611,8 +614,7 @@ DenseSvrs fit_nystroem(const std::vector<std::vector<float>>& zs, const std::vec
     seeds.row(j) = z.row(static_cast<int>(static_cast<long long>(j) * n / m));
   cv::Mat labels(n, 1, CV_32S);
   {
-    const Eigen::MatrixXf near =
-        (-2.0f * (z * seeds.transpose())).rowwise() + seeds.rowwise().squaredNorm().transpose();
+    const Eigen::MatrixXf near = squared_distances(z, seeds);
     for (int i = 0; i < n; ++i) near.row(i).minCoeff(&labels.at<int>(i));
   }
   cv::Mat data(n, d, CV_32F, z.data()), centres;
