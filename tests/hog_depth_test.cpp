@@ -110,6 +110,31 @@ TEST_F(HogDepthDetectorTest, ABoxHugsItsPersonNotTheNeighbourBesideThem) {
   }
 }
 
+TEST_F(HogDepthDetectorTest, AnOccluderInFrontDoesNotSetThePersonsDepth) {
+  // A cabinet as high as the camera, 1.5 m in front of a person at 3 m, hides the lower half
+  // of their torso region: its depths are nearer than the window's size allows and must not
+  // become the person's depth_m.
+  const Camera cam = synth::camera();
+  synth::Scene s;
+  synth::add_floor(s);
+  synth::add_wall(s, 5.5);
+  synth::add_person(s, 0.15, 3.0, 0.0);
+  synth::add_box(s, 0.15, 1.5, 0.4, 0.1, 1.2);
+  const synth::Rendered r = synth::render(s, cam);
+  for (const double ratio : {0.0, HogDepthDetectorParams{}.occluder_depth_ratio}) {
+    HogDepthDetectorParams p;
+    p.occluder_depth_ratio = ratio;
+    const std::vector<Detection> found = detector(p)->detect(r.frame, cam);
+    ASSERT_FALSE(found.empty()) << "ratio " << ratio;
+    EXPECT_GE(iou(found[0].box, r.persons[0]), 0.5) << "ratio " << ratio;
+    if (ratio == 0.0) {
+      EXPECT_LT(found[0].depth_m, 1.5) << "the cabinet's depth, when every depth counts";
+    } else {
+      EXPECT_NEAR(found[0].depth_m, 2.9, 0.1);
+    }
+  }
+}
+
 TEST_F(HogDepthDetectorTest, ScoreWindowsSeesEveryCandidateAndDetectKeepsTheGoodOnes) {
   const Camera cam = synth::camera();
   const synth::Rendered r = scene(2.5, 0.0);
@@ -197,6 +222,7 @@ TEST_F(HogDepthDetectorTest, CreateChecksParamsAndTheModelsLayout) {
     EXPECT_NE(std::string(e.what()).find("layout"), std::string::npos);
   }
   for (auto bad : {+[](HogDepthDetectorParams& q) { q.nms_iou = 1.5; },
+                   +[](HogDepthDetectorParams& q) { q.occluder_depth_ratio = -0.1; },
                    +[](HogDepthDetectorParams& q) { q.scale_step = 1.0; },
                    +[](HogDepthDetectorParams& q) { q.grid_step_px = 0; },
                    +[](HogDepthDetectorParams& q) { q.cut_head_top_m = 0.5; },

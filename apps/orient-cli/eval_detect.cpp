@@ -110,7 +110,7 @@ void register_eval_detect(CLI::App& app, const GlobalOptions& g) {
           EvalEstimate& e = dets.emplace_back();
           e.box = d.box;
           e.score = d.score;
-          e.position_m = estimate_position(frame, camera, d.box);
+          e.position_m = torso_centre_g(d.box, d.depth_m, camera);
         }
         detector_eval.add_frame(truths, dets);
         std::vector<EvalEstimate> tracked;

@@ -28,7 +28,8 @@ struct Detection {
   Box box;             ///< the upper-body box (docs/formats.md), pixels
   double score = 0.0;  ///< SVM decision value w.x + b; > 0 leans "person", larger = more certain
   /// Distance of the person's nearest torso surface along the optical axis, metres
-  /// (torso_surface_depth_m of the box; the window's reference depth if that is empty).
+  /// (torso_surface_depth_m of the box, leaving out what lies in front of the person, see
+  /// HogDepthDetectorParams::occluder_depth_ratio; the window's reference depth if empty).
   double depth_m = 0.0;
   /// The HOG window that scored (pixels, the layout's aspect; it may reach beyond the image).
   Box window;
@@ -230,6 +231,10 @@ struct HogDepthDetectorParams {
 
   /// How a detection's depth_m is measured inside its box.
   PositionParams position;
+  /// A window's height fixes how near its person can be: fy x min_body_height_m / height.
+  /// Depths nearer than this fraction of that are something in front of the person (another
+  /// person hiding part of them) and do not count for depth_m; 0 counts every depth.
+  double occluder_depth_ratio = 0.75;
 
   /// Throws InvalidParams naming the field.
   void validate() const;

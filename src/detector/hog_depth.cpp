@@ -57,7 +57,10 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
       // A window may reach beyond the border for a person it cuts; the box is what is seen.
       d.box = intersect(d.box, image);
       if (!regression.empty()) d.box = intersect(regression.apply(x.features, d.box), image);
-      if (const auto z = detail::torso_surface_depth(depth, camera, d.box, params_.position))
+      const double near_limit_m = params_.occluder_depth_ratio * camera.pinhole.fy *
+                                  params_.min_body_height_m / d.window.h;
+      if (const auto z =
+              detail::torso_surface_depth(depth, camera, d.box, params_.position, near_limit_m))
         d.depth_m = *z;
     }
     return found;
@@ -221,6 +224,9 @@ void HogDepthDetectorParams::validate() const {
   require(std::isfinite(scale_step) && scale_step > 1.0 && scale_step <= 4.0, "scale_step",
           "must be in (1, 4]");
   require(multiscale_stride_cells >= 1, "multiscale_stride_cells", "must be at least 1");
+  require(std::isfinite(occluder_depth_ratio) && occluder_depth_ratio >= 0.0 &&
+              occluder_depth_ratio <= 1.0,
+          "occluder_depth_ratio", "must be in [0, 1]");
 }
 
 std::vector<Box> propose_windows(const DepthFrame& frame, const Camera& camera,

@@ -56,7 +56,8 @@ std::pair<Eigen::Vector2d, double> horizontal_ray(const Camera& camera, const Ei
 }  // namespace
 
 std::optional<double> torso_surface_depth(const DepthAccess& depth, const Camera& camera,
-                                          const Box& box, const PositionParams& params) {
+                                          const Box& box, const PositionParams& params,
+                                          double near_limit_m) {
   const Box region{box.x + params.torso_left_rel * box.w, box.y + params.torso_top_rel * box.h,
                    (params.torso_right_rel - params.torso_left_rel) * box.w,
                    (params.torso_bottom_rel - params.torso_top_rel) * box.h};
@@ -71,7 +72,7 @@ std::optional<double> torso_surface_depth(const DepthAccess& depth, const Camera
     const double b = (y - cam.cy) / cam.fy;
     for (int x = r.x; x < r.x + r.width; ++x) {
       const float z = depth.at_unchecked(x, y);
-      if (!(z > 0.0f)) continue;
+      if (!(z > 0.0f) || z < near_limit_m) continue;
       const double a = (x - cam.cx) / cam.fx;
       const double gx = z * (rot(0, 0) * a + rot(0, 1) * b + rot(0, 2));
       const double gy = z * (rot(1, 0) * a + rot(1, 1) * b + rot(1, 2));

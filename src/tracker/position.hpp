@@ -9,7 +9,10 @@
 
 namespace orient::detail {
 
+/// Depths nearer than `near_limit_m` (along the optical axis) are left out: something in front
+/// of the person, such as another person hiding part of them.
 std::optional<double> torso_surface_depth(const DepthAccess& depth, const Camera& camera,
-                                          const Box& box, const PositionParams& params);
+                                          const Box& box, const PositionParams& params,
+                                          double near_limit_m = 0.0);
 
 }  // namespace orient::detail
