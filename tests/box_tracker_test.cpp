@@ -117,7 +117,7 @@ TEST(BoxTracker, ADetectedTrackReportsItsDetectionsBoxAndACoastingOneItsPredicti
   }
 }
 
-TEST(BoxTracker, WithTheFrameACoastingTrackEndsWhenItsPlaceIsEmpty) {
+TEST(BoxTracker, WithTheFrameACoastingTrackEndsWhenItsPlaceIsEmptyAndHidesBehindAnOccluder) {
   const Camera cam = synth::camera(640, 480);
   synth::Scene with_person, empty, occluded;
   for (synth::Scene* s : {&with_person, &empty, &occluded}) {
@@ -136,7 +136,16 @@ TEST(BoxTracker, WithTheFrameACoastingTrackEndsWhenItsPlaceIsEmpty) {
     for (; k < 5; ++k) tracker->update({d}, k * kDt, &seen);
     const std::vector<Track> tracks = tracker->update({}, k * kDt, next);
     // Still seen or hidden behind something nearer: coast (Fig. 14). Seen through: gone.
-    EXPECT_EQ(tracks.size(), next == &gone ? 0u : 1u);
+    ASSERT_EQ(tracks.size(), next == &gone ? 0u : 1u);
+    if (next == &gone) continue;
+    // Behind the screen the track is kept for its id but not reported, nor the target.
+    EXPECT_EQ(tracks[0].hidden, next == &hidden);
+    EXPECT_EQ(tracks[0].target, next != &hidden);
+    // Seen again: the same track, reported.
+    const std::vector<Track> back = tracker->update({d}, (k + 1) * kDt, &seen);
+    ASSERT_EQ(back.size(), 1u);
+    EXPECT_EQ(back[0].id, tracks[0].id);
+    EXPECT_FALSE(back[0].hidden);
   }
   // Without the frame the track coasts whatever is there.
   const auto blind = BoxTracker::create({}, cam);
@@ -295,6 +304,9 @@ TEST(BoxTrackerParams, ValidateNamesTheField) {
   EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
   p = BoxTrackerParams{};
   p.gate_mahalanobis2 = 0.0;
+  EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
+  p = BoxTrackerParams{};
+  p.min_visible_fraction = 1.5;
   EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
   p = BoxTrackerParams{};
   p.coast_depth_tolerance_m = std::numeric_limits<double>::quiet_NaN();

@@ -67,6 +67,11 @@ struct BoxTrackerParams {
   /// predicted box lies farther than its distance + this (the person has gone: the box shows
   /// what was behind them) or holds no valid depth; nearer depth (an occluder) keeps it, metres.
   double coast_depth_tolerance_m = 0.4;
+  /// A coasting track whose torso region shows less than this share of the person
+  /// (visible_fraction, orient/evaluation.hpp, at its predicted box and position) is hidden
+  /// behind something nearer: kept, so the person keeps their id when they come out, but not
+  /// reported (Track::hidden) and never the target. 0 reports every coasting track.
+  double min_visible_fraction = 0.5;
   /// A coasting track restarts at a detection no track took that overlaps its box by IoU above
   /// this (keeping its id): the same person after a jump the gate refused, who would otherwise be
   /// reported twice.
@@ -104,7 +109,10 @@ struct Track {
   int detection = -1;
   double last_detection_s = 0.0;  ///< timestamp of its latest detection
   bool confirmed = false;
-  bool target = false;  ///< the largest confirmed box (the nearest person) of this frame
+  /// Coasting behind something nearer (BoxTrackerParams::min_visible_fraction): not to be
+  /// reported as seen this frame.
+  bool hidden = false;
+  bool target = false;  ///< the largest confirmed box that is not hidden (the nearest person)
 };
 
 /// Tracks people's upper-body boxes over time.

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "orient/error.hpp"
+#include "orient/evaluation.hpp"
 #include "orient/kalman.hpp"
 #include "orient/tracker.hpp"
 
@@ -68,10 +69,14 @@ class BoxTrackerImpl final : public BoxTracker {
         t.track.misses = 0;
         t.track.last_detection_s = timestamp_s;
         t.track.confirmed |= t.track.hits >= p_.min_hits;
+        t.track.hidden = false;
       } else {
         ++t.track.misses;
         if (!t.track.confirmed) continue;  // a tentative track that misses was a false alarm
-        if (frame && !still_there(t, *frame)) continue;
+        if (frame) {
+          if (!still_there(t, *frame)) continue;
+          t.track.hidden = hidden(t, *frame);
+        }
       }
       kept.push_back(std::move(t));
     }
@@ -94,6 +99,7 @@ class BoxTrackerImpl final : public BoxTracker {
       restarted.track.misses = 0;
       restarted.track.last_detection_s = timestamp_s;
       restarted.track.detection = best;
+      restarted.track.hidden = false;
       t = std::move(restarted);
     }
     for (std::size_t j = 0; j < detections.size(); ++j)
@@ -222,6 +228,13 @@ class BoxTrackerImpl final : public BoxTracker {
     return surface && *surface <= t.kf.state()(kDc) + p_.coast_depth_tolerance_m;
   }
 
+  // Too little of a coasting track's torso shows at its distance: somebody or something nearer
+  // covers it. Reporting the prediction would place a box where the frame shows the occluder.
+  bool hidden(const Internal& t, const DepthFrame& frame) const {
+    return visible_fraction(frame, camera_, box_of(t.kf.state()), position_of(t.kf.state()),
+                            p_.position) < p_.min_visible_fraction;
+  }
+
   Eigen::Vector3d position_of(const Eigen::VectorXd& x) const {
     return torso_centre_g(box_of(x), std::max(kMinDepthM, x(kDc)), camera_, p_.position);
   }
@@ -249,7 +262,7 @@ class BoxTrackerImpl final : public BoxTracker {
     // Section 3.1: the target is the person with the largest box, the nearest.
     Track* best = nullptr;
     for (Track& t : published_)
-      if (t.confirmed && (!best || t.box.area() > best->box.area())) best = &t;
+      if (t.confirmed && !t.hidden && (!best || t.box.area() > best->box.area())) best = &t;
     if (best) best->target = true;
   }
 
@@ -282,6 +295,9 @@ void BoxTrackerParams::validate() const {
   require(min_hits >= 1, "min_hits", "must be at least 1");
   require(non_negative(max_missed_time_s), "max_missed_time_s", "must be non-negative");
   require(positive(coast_depth_tolerance_m), "coast_depth_tolerance_m", "must be positive");
+  require(std::isfinite(min_visible_fraction) && min_visible_fraction >= 0.0 &&
+              min_visible_fraction <= 1.0,
+          "min_visible_fraction", "must be in [0, 1]");
   require(non_negative(supersede_iou) && supersede_iou < 1.0, "supersede_iou", "must be in [0, 1)");
   position.validate();
 }
