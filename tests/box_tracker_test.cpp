@@ -82,6 +82,8 @@ TEST(BoxTracker, PredictsThroughMissedDetectionsAndDropsTheTrackLater) {
     const Box truth = person_at(cam, x_at(k), 2.5).box;
     EXPECT_GT(iou(tracks[0].box, truth), 0.8) << "miss " << miss;
     EXPECT_LT(std::abs(tracks[0].box.cx() - truth.cx()), 5.0) << "miss " << miss;
+    // Reported while the extrapolation is short, then kept hidden for the id.
+    EXPECT_EQ(tracks[0].hidden, miss * kDt > p.max_reported_coast_s) << "miss " << miss;
   }
   // The person comes back: same id.
   EXPECT_EQ(tracker->update({person_at(cam, x_at(k), 2.5)}, k * kDt).at(0).id, id);
@@ -304,6 +306,9 @@ TEST(BoxTrackerParams, ValidateNamesTheField) {
   EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
   p = BoxTrackerParams{};
   p.gate_mahalanobis2 = 0.0;
+  EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
+  p = BoxTrackerParams{};
+  p.max_reported_coast_s = -1.0;
   EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
   p = BoxTrackerParams{};
   p.min_visible_fraction = 1.5;

@@ -63,6 +63,10 @@ struct BoxTrackerParams {
   /// for longer than this, seconds (the 000 document's Fig. 14: the tracker holds the person
   /// when the detector misses).
   double max_missed_time_s = 1.0;
+  /// A coasting track is reported for this long after its last detection, seconds; after that
+  /// it is kept (hidden) until max_missed_time_s, so that the person keeps their id, but its
+  /// prediction, extrapolated from the last few boxes, is no longer given as a person.
+  double max_reported_coast_s = 0.33;
   /// When update() is given the frame, a coasting track is dropped as soon as the depth at its
   /// predicted box lies farther than its distance + this (the person has gone: the box shows
   /// what was behind them) or holds no valid depth; nearer depth (an occluder) keeps it, metres.

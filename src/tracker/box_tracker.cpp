@@ -73,10 +73,9 @@ class BoxTrackerImpl final : public BoxTracker {
       } else {
         ++t.track.misses;
         if (!t.track.confirmed) continue;  // a tentative track that misses was a false alarm
-        if (frame) {
-          if (!still_there(t, *frame)) continue;
-          t.track.hidden = hidden(t, *frame);
-        }
+        if (frame && !still_there(t, *frame)) continue;
+        t.track.hidden = timestamp_s - t.track.last_detection_s > p_.max_reported_coast_s ||
+                         (frame && hidden(t, *frame));
       }
       kept.push_back(std::move(t));
     }
@@ -295,6 +294,7 @@ void BoxTrackerParams::validate() const {
   require(min_hits >= 1, "min_hits", "must be at least 1");
   require(non_negative(max_missed_time_s), "max_missed_time_s", "must be non-negative");
   require(positive(coast_depth_tolerance_m), "coast_depth_tolerance_m", "must be positive");
+  require(non_negative(max_reported_coast_s), "max_reported_coast_s", "must be non-negative");
   require(std::isfinite(min_visible_fraction) && min_visible_fraction >= 0.0 &&
               min_visible_fraction <= 1.0,
           "min_visible_fraction", "must be in [0, 1]");
