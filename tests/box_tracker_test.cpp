@@ -301,21 +301,17 @@ TEST(BoxTrackerParams, ValidateNamesTheField) {
   } catch (const InvalidParams& e) {
     EXPECT_NE(std::string(e.what()).find("min_hits"), std::string::npos);
   }
-  p = BoxTrackerParams{};
-  p.distance_noise = -0.01;
-  EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
-  p = BoxTrackerParams{};
-  p.gate_mahalanobis2 = 0.0;
-  EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
-  p = BoxTrackerParams{};
-  p.max_reported_coast_s = -1.0;
-  EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
-  p = BoxTrackerParams{};
-  p.min_visible_fraction = 1.5;
-  EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
-  p = BoxTrackerParams{};
-  p.coast_depth_tolerance_m = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(BoxTracker::create(p, cam), InvalidParams);
+  for (auto bad : {+[](BoxTrackerParams& q) { q.distance_noise = -0.01; },
+                   +[](BoxTrackerParams& q) { q.gate_mahalanobis2 = 0.0; },
+                   +[](BoxTrackerParams& q) { q.max_reported_coast_s = -1.0; },
+                   +[](BoxTrackerParams& q) { q.min_visible_fraction = 1.5; },
+                   +[](BoxTrackerParams& q) {
+                     q.coast_depth_tolerance_m = std::numeric_limits<double>::quiet_NaN();
+                   }}) {
+    BoxTrackerParams q;
+    bad(q);
+    EXPECT_THROW(BoxTracker::create(q, cam), InvalidParams);
+  }
   Camera bad = cam;
   bad.pinhole.fx = 0.0;
   EXPECT_THROW(BoxTracker::create({}, bad), InvalidParams);

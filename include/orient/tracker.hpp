@@ -113,8 +113,8 @@ struct Track {
   int detection = -1;
   double last_detection_s = 0.0;  ///< timestamp of its latest detection
   bool confirmed = false;
-  /// Coasting behind something nearer (BoxTrackerParams::min_visible_fraction): not to be
-  /// reported as seen this frame.
+  /// Coasting behind something nearer (BoxTrackerParams::min_visible_fraction) or for longer
+  /// than max_reported_coast_s: kept for its id, not to be reported as seen this frame.
   bool hidden = false;
   bool target = false;  ///< the largest confirmed box that is not hidden (the nearest person)
 };
@@ -134,7 +134,8 @@ class BoxTracker {
   /// One frame's detections at `timestamp_s`: predict every track to the timestamp, assign
   /// detections (Hungarian on gated Mahalanobis + IoU cost), update, start tentative tracks from
   /// unassigned detections, drop tracks missed for longer than max_missed_time_s, pick the
-  /// target. Returns every current track (tentative ones with confirmed = false), oldest first.
+  /// target. Returns every current track (tentative ones with confirmed = false, those not to be
+  /// reported with hidden = true), oldest first.
   /// An equal timestamp updates without predicting; an earlier one (a new recording) resets the
   /// tracker first. `frame` (may be null) is the depth frame the detections came from: with it,
   /// coasting tracks whose place is now empty are dropped (coast_depth_tolerance_m). Throws
