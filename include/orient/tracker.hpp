@@ -116,7 +116,9 @@ struct Track {
   /// Coasting behind something nearer (BoxTrackerParams::min_visible_fraction) or for longer
   /// than max_reported_coast_s: kept for its id, not to be reported as seen this frame.
   bool hidden = false;
-  bool target = false;  ///< the largest confirmed box that is not hidden (the nearest person)
+  bool target = false;  ///< the largest reported box (the nearest person)
+  /// Given as a person this frame: confirmed and not hidden.
+  bool reported() const { return confirmed && !hidden; }
 };
 
 /// Tracks people's upper-body boxes over time.

@@ -56,7 +56,7 @@ class PipelineImpl final : public Pipeline {
     for (const Track& t : tracks) {
       auto it = filters_.find(t.id);
       PersonFilters f = it != filters_.end() ? std::move(it->second) : new_filters();
-      if (t.confirmed && !t.hidden) step.result.persons.push_back(person(t, frame, f, step));
+      if (t.reported()) step.result.persons.push_back(person(t, frame, f, step));
       alive.emplace(t.id, std::move(f));
     }
     filters_ = std::move(alive);  // a track's filters go with the track

@@ -261,7 +261,7 @@ class BoxTrackerImpl final : public BoxTracker {
     // Section 3.1: the target is the person with the largest box, the nearest.
     Track* best = nullptr;
     for (Track& t : published_)
-      if (t.confirmed && !t.hidden && (!best || t.box.area() > best->box.area())) best = &t;
+      if (t.reported() && (!best || t.box.area() > best->box.area())) best = &t;
     if (best) best->target = true;
   }
 
