@@ -19,27 +19,21 @@ int sample_index(double origin, double extent, int i, int n) {
 
 // Holes take the value of the nearest non-hole sample in their row (the left one on a tie), so a
 // dropout inside the body does not draw a background-coloured spot with edges all round it.
-void fill_row_holes(std::uint8_t* row, const float* depth, int n, std::uint8_t background,
-                    std::vector<int>& nearest) {
-  nearest.assign(static_cast<std::size_t>(n), -1);
-  int last = -1;
-  for (int i = 0; i < n; ++i) {
-    if (depth[i] != 0.0f) last = i;
-    nearest[i] = last;
-  }
-  last = -1;
-  for (int i = n - 1; i >= 0; --i) {
+void fill_row_holes(std::uint8_t* row, const float* depth, int n, std::uint8_t background) {
+  for (int i = 0; i < n;) {
     if (depth[i] != 0.0f) {
-      last = i;
+      ++i;
       continue;
     }
-    const int left = nearest[i];
-    int pick = left;
-    if (last >= 0 && (left < 0 || last - i < i - left)) pick = last;
-    nearest[i] = pick;
+    int end = i;
+    while (end < n && depth[end] == 0.0f) ++end;
+    const int left = i - 1;  // the run of holes [i, end) lies between left and end
+    for (int k = i; k < end; ++k) {
+      const bool right_nearer = end < n && (left < 0 || end - k < k - left);
+      row[k] = right_nearer ? row[end] : left >= 0 ? row[left] : background;
+    }
+    i = end;
   }
-  for (int i = 0; i < n; ++i)
-    if (depth[i] == 0.0f) row[i] = nearest[i] >= 0 ? row[nearest[i]] : background;
 }
 
 }  // namespace
@@ -53,19 +47,27 @@ bool sample_depth_window(const DepthAccess& depth, const Box& window, const HogD
   const int nw = layout.window_width_px, nh = layout.window_height_px;
   out.depth_m.resize(static_cast<std::size_t>(nw) * nh);
   // Columns outside the view read kOutsideImage as -1 here.
+  // The columns increase with i, so those inside the view are one span [first, last).
   const cv::Rect& view = depth.view();
   std::vector<int> cols(static_cast<std::size_t>(nw));
+  int first = nw, last = 0;
   for (int i = 0; i < nw; ++i) {
-    const int x = sample_index(window.x, window.w, i, nw);
-    cols[i] = x >= view.x && x < view.x + view.width ? x : -1;
+    cols[i] = sample_index(window.x, window.w, i, nw);
+    if (cols[i] >= view.x && cols[i] < view.x + view.width) {
+      first = std::min(first, i);
+      last = i + 1;
+    }
   }
   for (int j = 0; j < nh; ++j) {
     const int y = sample_index(window.y, window.h, j, nh);
     float* row = &out.depth_m[static_cast<std::size_t>(j) * nw];
-    if (y < view.y || y >= view.y + view.height)
+    if (y < view.y || y >= view.y + view.height || first >= last) {
       std::fill(row, row + nw, kOutsideImage);
-    else
-      depth.sample_row(y, cols.data(), nw, kOutsideImage, row);
+      continue;
+    }
+    std::fill(row, row + first, kOutsideImage);
+    depth.sample_row(y, cols.data() + first, last - first, row + first);
+    std::fill(row + last, row + nw, kOutsideImage);
   }
 
   // z_ref: median valid depth of the central region (the chest of an upper-body window).
@@ -89,20 +91,20 @@ bool sample_depth_window(const DepthAccess& depth, const Box& window, const HogD
 
   const std::uint8_t background = background_level(layout);
   const double far_m = z_ref + layout.background_margin_m;
+  const double gain = layout.depth_gain_per_m;  // a local: the byte stores below alias memory
   out.image.create(nh, nw, CV_8UC1);
   for (int j = 0; j < nh; ++j) {
     const float* d = &out.depth_m[static_cast<std::size_t>(j) * nw];
     std::uint8_t* v = out.image.ptr<std::uint8_t>(j);
     bool holes = false;
+    // Without branches: a hole's code is overwritten by the fill below.
     for (int i = 0; i < nw; ++i) {
-      if (d[i] == kOutsideImage || d[i] > far_m)
-        v[i] = background;
-      else if (d[i] > 0.0f)
-        v[i] = level(128.0 + layout.depth_gain_per_m * (z_ref - d[i]));
-      else
-        holes |= d[i] == 0.0f;
+      const float di = d[i];
+      const std::uint8_t code = level(128.0 + gain * (z_ref - di));
+      v[i] = di == kOutsideImage || di > far_m ? background : code;
+      holes |= di == 0.0f;
     }
-    if (holes) fill_row_holes(v, d, nw, background, out.fill);
+    if (holes) fill_row_holes(v, d, nw, background);
   }
   return true;
 }

@@ -53,12 +53,18 @@ class DepthAccess {
                     x, y);
   }
   float at(int x, int y) const { return inside(x, y) ? at_unchecked(x, y) : 0.0f; }
-  /// out[i] = at_unchecked(cols[i], y) for i < n, or `outside` where cols[i] < 0; row y must be
-  /// inside. The row's type and address are looked up once (the window sampler's inner loop).
-  void sample_row(int y, const int* cols, int n, float outside, float* out) const {
+  /// out[i] = at_unchecked(cols[i], y) for i < n; row y and every cols[i] must be inside. The
+  /// row's type and address, and whether this is a range view, are looked up once (the window
+  /// sampler's inner loop).
+  void sample_row(int y, const int* cols, int n, float* out) const {
     const auto copy = [&](const auto* row, float scale) {
-      for (int i = 0; i < n; ++i)
-        out[i] = cols[i] < 0 ? outside : to_range(row[cols[i]] * scale, cols[i], y);
+      if (col2_.empty()) {
+        for (int i = 0; i < n; ++i) out[i] = row[cols[i]] * scale;
+      } else {
+        const float r2 = 1.0f + row2_[y];
+        for (int i = 0; i < n; ++i)
+          out[i] = row[cols[i]] * scale * std::sqrt(r2 + col2_[cols[i]]);
+      }
     };
     if (is_u16_)
       copy(mat_.ptr<std::uint16_t>(y), scale_);
@@ -92,7 +98,6 @@ struct WindowSample {
   cv::Mat image;               ///< CV_8UC1 window image
   double reference_depth_m = 0.0;
   std::vector<float> scratch;  ///< median buffer
-  std::vector<int> fill;       ///< hole-fill buffer
 };
 
 /// Samples and normalises `window` into `out` (see normalise_depth_window). False when the
