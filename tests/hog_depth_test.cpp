@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "orient/detector.hpp"
@@ -159,11 +160,39 @@ TEST_F(HogDepthDetectorTest, AnOccluderInFrontDoesNotSetThePersonsDepth) {
   }
 }
 
+TEST_F(HogDepthDetectorTest, TheScaleClimbScoresFewerWindowsAndFindsThePeopleTheFullSearchFinds) {
+  const Camera cam = synth::camera();
+  HogDepthDetectorParams every;
+  every.climb_scales = false;
+  const auto climbing = detector(), full = detector(every);
+  std::size_t climbed = 0, all = 0;
+  for (double d : {1.5, 2.5, 3.5})
+    for (double alpha : {0.0, 90.0, -150.0}) {
+      const synth::Rendered r = scene(d, alpha);
+      const std::vector<Detection> some = climbing->score_windows(r.frame, cam);
+      const std::vector<Detection> each = full->score_windows(r.frame, cam);
+      for (const Detection& w : some)
+        EXPECT_TRUE(std::any_of(each.begin(), each.end(),
+                                [&](const Detection& e) { return e.window == w.window; }))
+            << "a window the full search does not score, at " << d << " m";
+      climbed += some.size();
+      all += each.size();
+      const std::vector<Detection> a = climbing->detect(r.frame, cam), b = full->detect(r.frame, cam);
+      ASSERT_EQ(a.size(), b.size()) << "at " << d << " m, alpha " << alpha;
+      // The climb may stop one height short of the full search's best (the scores need not
+      // fall off on both sides); the heights are 12 % apart.
+      for (std::size_t i = 0; i < a.size(); ++i)
+        EXPECT_GE(iou(a[i].box, b[i].box), 0.75) << "at " << d << " m, alpha " << alpha;
+    }
+  EXPECT_LT(climbed, all);
+}
+
 TEST_F(HogDepthDetectorTest, ScoreWindowsSeesEveryCandidateAndDetectKeepsTheGoodOnes) {
   const Camera cam = synth::camera();
   const synth::Rendered r = scene(2.5, 0.0);
   HogDepthDetectorParams all;
   all.cascade_margin = 1e9;  // score every proposed window
+  all.climb_scales = false;
   const auto det = detector(all);
   const std::vector<Detection> scored = det->score_windows(r.frame, cam);
   EXPECT_EQ(scored.size(), propose_windows(r.frame, cam, all).size());

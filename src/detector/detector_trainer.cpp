@@ -20,6 +20,13 @@
 namespace orient {
 namespace {
 
+// Mining and the box regression look at every height the cascade passes, not the climb's few:
+// a hard negative the climb skips on this model may be the one it climbs to on the next.
+HogDepthDetectorParams every_height(HogDepthDetectorParams p) {
+  p.climb_scales = false;
+  return p;
+}
+
 void require(bool ok, const char* field, const std::string& why) {
   if (!ok) throw InvalidParams(std::string("DetectorTrainerParams.") + field + " " + why);
 }
@@ -319,7 +326,7 @@ TrainingResult DetectorTrainer::train(std::size_t frame_count, const TrainingFra
   detail::LinearSvm svm = samples.fit(0);
   DetectorModel model(params_.detector.layout, svm.weights, svm.bias);
   for (int round = 1; round <= params_.hard_negative_rounds; ++round) {
-    const auto detector = HogDepthDetector::create(params_.detector, model);
+    const auto detector = HogDepthDetector::create(every_height(params_.detector), model);
     std::size_t added = 0;
     for (std::size_t i = 0; i < frame_count; ++i) {
       added += samples.mine(*detector, checked(load, i));
@@ -351,7 +358,7 @@ TrainingResult DetectorTrainer::fit_box_regression(const DetectorModel& model,
   out.summary.frames = frame_count;
   if (params_.box_regression_ridge == 0.0) return out;
   const DetectorModel plain(model.layout(), model.weights(), model.bias());
-  const auto detector = HogDepthDetector::create(params_.detector, plain);
+  const auto detector = HogDepthDetector::create(every_height(params_.detector), plain);
   BoxSamples samples(model.layout());
   for (std::size_t i = 0; i < frame_count; ++i) {
     samples.collect(*detector, checked(load, i), params_.box_regression_min_iou);

@@ -103,7 +103,13 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
       for (const detail::WindowGroup& g : detail::depth_guided_windows(depth, camera, params_)) {
         const std::optional<double> first = scorer.score(g.first);
         if (!first || *first < params_.score_threshold - params_.cascade_margin) continue;
-        for (const Box& w : g.others) scorer.score(w);
+        for (const Box& w : g.shifted) scorer.score(w);
+        if (!params_.climb_scales) {
+          for (const Box& w : g.smaller) scorer.score(w);
+          for (const Box& w : g.larger) scorer.score(w);
+        } else if (!climb(scorer, g.smaller, *first)) {
+          climb(scorer, g.larger, *first);
+        }
       }
     } else {
       for (const Box& w :
@@ -111,6 +117,17 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
         scorer.score(w);
     }
     return std::move(scorer.scored);
+  }
+
+  struct Scorer;
+  // Scores `scales` in order while each beats the best so far; true when the first did.
+  static bool climb(Scorer& scorer, const std::vector<Box>& scales, double best) {
+    for (std::size_t k = 0; k < scales.size(); ++k) {
+      const std::optional<double> s = scorer.score(scales[k]);
+      if (!s || *s <= best) return k > 0;
+      best = *s;
+    }
+    return !scales.empty();
   }
 
   // Scores windows into `scored`, reusing one sample buffer.

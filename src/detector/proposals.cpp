@@ -244,7 +244,8 @@ std::vector<WindowGroup> depth_guided_windows(const DepthAccess& depth, const Ca
     const double head_top_m = s.cut_top ? p.cut_head_top_m : s.top_h;
     const double centre = s.sum_u / s.count + 0.5;  // box coordinates: pixel u spans [u, u+1)
     const int middle = p.body_height_steps / 2;
-    std::vector<Box> windows;
+    WindowGroup g;
+    bool have_middle = false;
     for (int k = 0; k < p.body_height_steps; ++k) {
       const double body_m =
           p.body_height_steps == 1
@@ -254,21 +255,28 @@ std::vector<WindowGroup> depth_guided_windows(const DepthAccess& depth, const Ca
       Box window = window_at(camera, xg, yg, head_top_m, body_m, centre, p.layout);
       if (!(window.h > 1.0)) continue;
       if (!s.cut_top) window.y = refine_top_row(depth, s, step);  // the seen head top
-      if (k != middle) {
-        windows.push_back(window);
-        continue;
+      if (k < middle) {
+        g.smaller.insert(g.smaller.begin(), window);
+      } else if (k > middle) {
+        g.larger.push_back(window);
+      } else {
+        g.first = window;
+        have_middle = true;
+        // Cut by a side border, the visible centroid lies inside of the body's centre.
+        if (s.cut_left) g.shifted.push_back({window.x - 0.25 * window.w, window.y, window.w, window.h});
+        if (s.cut_right)
+          g.shifted.push_back({window.x + 0.25 * window.w, window.y, window.w, window.h});
       }
-      windows.insert(windows.begin(), window);  // the cascade scores it first
-      // Cut by a side border, the visible centroid lies inside of the body's centre.
-      if (s.cut_left) windows.push_back({window.x - 0.25 * window.w, window.y, window.w, window.h});
-      if (s.cut_right)
-        windows.push_back({window.x + 0.25 * window.w, window.y, window.w, window.h});
     }
-    if (windows.empty()) continue;
-    windows.resize(std::min<std::size_t>(windows.size(),
-                                         static_cast<std::size_t>(p.max_candidates - proposed)));
-    proposed += static_cast<int>(windows.size());
-    groups.push_back({windows.front(), std::vector<Box>(windows.begin() + 1, windows.end())});
+    if (!have_middle) continue;
+    // Within max_candidates, a blob's last windows in flatten's order go first.
+    std::size_t budget = static_cast<std::size_t>(p.max_candidates - proposed - 1);
+    for (std::vector<Box>* v : {&g.shifted, &g.smaller, &g.larger}) {
+      v->resize(std::min(v->size(), budget));
+      budget -= v->size();
+    }
+    proposed += static_cast<int>(1 + g.shifted.size() + g.smaller.size() + g.larger.size());
+    groups.push_back(std::move(g));
   }
   return groups;
 }
@@ -290,7 +298,8 @@ std::vector<Box> flatten(const std::vector<WindowGroup>& groups) {
   std::vector<Box> out;
   for (const WindowGroup& g : groups) {
     out.push_back(g.first);
-    out.insert(out.end(), g.others.begin(), g.others.end());
+    for (const std::vector<Box>* v : {&g.shifted, &g.smaller, &g.larger})
+      out.insert(out.end(), v->begin(), v->end());
   }
   return out;
 }

@@ -13,10 +13,12 @@ namespace orient::detail {
 /// camera is invalid.
 void check_frame(const DepthFrame& frame, const Camera& camera);
 
-/// One blob's windows: `first` is scored before the others (the cascade).
+/// One blob's windows: `first`, the middle body height, is scored before the others (the
+/// cascade); `smaller` and `larger` are the other heights, nearest to the middle first.
 struct WindowGroup {
   Box first;
-  std::vector<Box> others;
+  std::vector<Box> shifted;  ///< `first` moved inward from a side border that cuts the blob
+  std::vector<Box> smaller, larger;
 };
 
 /// Windows from person-like blobs of the depth frame (see HogDepthDetectorParams), nearest

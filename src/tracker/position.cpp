@@ -76,7 +76,7 @@ std::optional<double> torso_surface_depth(const DepthAccess& depth, const Camera
       const double a = (x - cam.cx) / cam.fx;
       const double gx = z * (rot(0, 0) * a + rot(0, 1) * b + rot(0, 2));
       const double gy = z * (rot(1, 0) * a + rot(1, 1) * b + rot(1, 2));
-      d.push_back(static_cast<float>(std::hypot(gx, gy)));
+      d.push_back(static_cast<float>(std::sqrt(gx * gx + gy * gy)));  // metres: no overflow guard
     }
   }
   if (static_cast<int>(d.size()) < params.min_valid_pixels) return std::nullopt;
