@@ -199,10 +199,15 @@ std::vector<WindowGroup> depth_guided_windows(const DepthAccess& depth, const Ca
   // a Kinect's band without depth only takes a near person's head top: the seen top still
   // places the window better than an assumed head height (position-grid at 1 m).
   const cv::Rect& view = depth.view();
+  std::vector<int> cols;
+  for (int u = first; u < depth.width(); u += step) cols.push_back(u);
+  std::vector<float> row(cols.size());
   for (int v = first; v < depth.height(); v += step) {
     const double b = (v - cam.cy) / cam.fy;
-    for (int u = first; u < depth.width(); u += step) {
-      const float z = depth.at_unchecked(u, v);
+    depth.sample_row(v, cols.data(), static_cast<int>(cols.size()), row.data());
+    for (std::size_t i = 0; i < cols.size(); ++i) {
+      const int u = cols[i];
+      const float z = row[i];
       if (!(z >= p.min_range_m && z <= p.max_range_m)) continue;
       const Eigen::Vector3d pc((u - cam.cx) / cam.fx * z, b * z, z);
       const Eigen::Vector3d pg = r * pc + t;
