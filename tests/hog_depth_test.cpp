@@ -177,7 +177,8 @@ TEST_F(HogDepthDetectorTest, TheScaleClimbScoresFewerWindowsAndFindsThePeopleThe
             << "a window the full search does not score, at " << d << " m";
       climbed += some.size();
       all += each.size();
-      const std::vector<Detection> a = climbing->detect(r.frame, cam), b = full->detect(r.frame, cam);
+      const std::vector<Detection> a = climbing->detect(r.frame, cam),
+                                   b = full->detect(r.frame, cam);
       ASSERT_EQ(a.size(), b.size()) << "at " << d << " m, alpha " << alpha;
       // The climb may stop one height short of the full search's best (the scores need not
       // fall off on both sides); the heights are 12 % apart.

@@ -46,8 +46,8 @@ bool sample_depth_window(const DepthAccess& depth, const Box& window, const HogD
                          WindowSample& out) {
   const int nw = layout.window_width_px, nh = layout.window_height_px;
   out.depth_m.resize(static_cast<std::size_t>(nw) * nh);
-  // Columns outside the view read kOutsideImage as -1 here.
-  // The columns increase with i, so those inside the view are one span [first, last).
+  // Samples outside the view read kOutsideImage. The columns increase with i, so those inside
+  // it are one span [first, last).
   const cv::Rect& view = depth.view();
   std::vector<int> cols(static_cast<std::size_t>(nw));
   int first = nw, last = 0;

@@ -268,7 +268,8 @@ std::vector<WindowGroup> depth_guided_windows(const DepthAccess& depth, const Ca
         g.first = window;
         have_middle = true;
         // Cut by a side border, the visible centroid lies inside of the body's centre.
-        if (s.cut_left) g.shifted.push_back({window.x - 0.25 * window.w, window.y, window.w, window.h});
+        if (s.cut_left)
+          g.shifted.push_back({window.x - 0.25 * window.w, window.y, window.w, window.h});
         if (s.cut_right)
           g.shifted.push_back({window.x + 0.25 * window.w, window.y, window.w, window.h});
       }
