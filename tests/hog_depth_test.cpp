@@ -162,9 +162,9 @@ TEST_F(HogDepthDetectorTest, AnOccluderInFrontDoesNotSetThePersonsDepth) {
 
 TEST_F(HogDepthDetectorTest, TheScaleClimbScoresFewerWindowsAndFindsThePeopleTheFullSearchFinds) {
   const Camera cam = synth::camera();
-  HogDepthDetectorParams every;
-  every.climb_scales = false;
-  const auto climbing = detector(), full = detector(every);
+  HogDepthDetectorParams climb;
+  climb.climb_scales = true;
+  const auto climbing = detector(climb), full = detector();
   std::size_t climbed = 0, all = 0;
   for (double d : {1.5, 2.5, 3.5})
     for (double alpha : {0.0, 90.0, -150.0}) {
@@ -193,7 +193,6 @@ TEST_F(HogDepthDetectorTest, ScoreWindowsSeesEveryCandidateAndDetectKeepsTheGood
   const synth::Rendered r = scene(2.5, 0.0);
   HogDepthDetectorParams all;
   all.cascade_margin = 1e9;  // score every proposed window
-  all.climb_scales = false;
   const auto det = detector(all);
   const std::vector<Detection> scored = det->score_windows(r.frame, cam);
   EXPECT_EQ(scored.size(), propose_windows(r.frame, cam, all).size());

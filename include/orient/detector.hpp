@@ -205,12 +205,12 @@ struct HogDepthDetectorParams {
   /// it scores at least score_threshold - cascade_margin (HOG is most of the cost; a wall
   /// corner or a pole is rejected with one window). A large value scores every window.
   double cascade_margin = 1.0;
-  /// After the middle height, the others are scored as a climb: toward smaller bodies while the
-  /// score rises, toward larger ones only when the first smaller one scored lower. A window's
-  /// score mostly falls off on both sides of the person's height, so the climb mostly ends where
-  /// the full search would have picked, with a fifth fewer windows on multi-person frames
-  /// (docs/detector.md). False scores every height (the trainer's mining does).
-  bool climb_scales = true;
+  /// True: after the middle height, the others are scored as a climb, toward smaller bodies
+  /// while the score rises, toward larger ones only when the first smaller one scored lower; a
+  /// fifth fewer windows on multi-person frames at the same detection figures, but the shipped
+  /// orientation model, trained on the full search's boxes, flips more often behind it
+  /// (docs/detector.md, step 5). False scores every height (and the trainer's mining always does).
+  bool climb_scales = false;
   int grid_step_px = 4;  ///< the depth frame is sampled every grid_step_px pixels
   double cell_m = 0.1;   ///< floor-plane occupancy grid cell (G x-y), metres
   /// Samples whose height above the floor (G z) is in this range belong to torsos and heads.
