@@ -266,9 +266,9 @@ class HogDepthDetector : public Detector {
   static std::unique_ptr<HogDepthDetector> create(const HogDepthDetectorParams& params,
                                                   DetectorModel model);
 
-  /// Every candidate window with its score, unthresholded, before NMS, width refinement and
-  /// box regression
-  /// (box = the window; depth_m = the window's reference depth). For training and diagnostics.
+  /// Every window the search scores (not a blob's others once the cascade rejects it), with
+  /// its score, unthresholded, before NMS, width refinement and box regression (box = the
+  /// window; depth_m = the window's reference depth). For training and diagnostics.
   virtual std::vector<Detection> score_windows(const DepthFrame& frame,
                                                const Camera& camera) const = 0;
 
