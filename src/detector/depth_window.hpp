@@ -61,9 +61,7 @@ class DepthAccess {
       if (col2_.empty()) {
         for (int i = 0; i < n; ++i) out[i] = row[cols[i]] * scale;
       } else {
-        const float r2 = 1.0f + row2_[y];
-        for (int i = 0; i < n; ++i)
-          out[i] = row[cols[i]] * scale * std::sqrt(r2 + col2_[cols[i]]);
+        for (int i = 0; i < n; ++i) out[i] = to_range(row[cols[i]] * scale, cols[i], y);
       }
     };
     if (is_u16_)

@@ -107,8 +107,8 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
         if (!params_.climb_scales) {
           for (const Box& w : g.smaller) scorer.score(w);
           for (const Box& w : g.larger) scorer.score(w);
-        } else if (!climb(scorer, g.smaller, *first)) {
-          climb(scorer, g.larger, *first);
+        } else if (!scorer.climb(g.smaller, *first)) {
+          scorer.climb(g.larger, *first);
         }
       }
     } else {
@@ -117,17 +117,6 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
         scorer.score(w);
     }
     return std::move(scorer.scored);
-  }
-
-  struct Scorer;
-  // Scores `scales` in order while each beats the best so far; true when the first did.
-  static bool climb(Scorer& scorer, const std::vector<Box>& scales, double best) {
-    for (std::size_t k = 0; k < scales.size(); ++k) {
-      const std::optional<double> s = scorer.score(scales[k]);
-      if (!s || *s <= best) return k > 0;
-      best = *s;
-    }
-    return !scales.empty();
   }
 
   // Scores windows into `scored`, reusing one sample buffer.
@@ -153,6 +142,16 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
       scored.windows.push_back({w, s, z, w});
       scored.extras.push_back(std::move(x));
       return s;
+    }
+
+    // Scores `scales` in order while each beats the best so far; true when the first did.
+    bool climb(const std::vector<Box>& scales, double best) {
+      for (std::size_t k = 0; k < scales.size(); ++k) {
+        const std::optional<double> s = score(scales[k]);
+        if (!s || *s <= best) return k > 0;
+        best = *s;
+      }
+      return !scales.empty();
     }
 
     const HogDepthDetectorImpl& det;
