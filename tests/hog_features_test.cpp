@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "detector/hog_features.hpp"
 #include "orient/detector.hpp"
 #include "orient/error.hpp"
 
@@ -37,6 +39,35 @@ TEST(HogFeatures, HaveTheLayoutsSizeAndRespondToEdges) {
     (i % 9 == 0 || i % 9 == 8 ? horizontal : others) += f[i];
   EXPECT_GT(horizontal, 0.0);
   EXPECT_LT(others, 1e-3 * horizontal);
+}
+
+TEST(HogBatch, GivesEachWindowTheFeaturesItHasAlone) {
+  const HogDepthLayout layout;
+  const detail::HogComputer hog(layout);
+  cv::RNG rng(7);
+  std::vector<cv::Mat> windows(5);
+  for (cv::Mat& w : windows) {
+    w.create(96, 72, CV_8UC1);
+    rng.fill(w, cv::RNG::UNIFORM, 0, 256);
+    cv::GaussianBlur(w, w, cv::Size(5, 5), 1.5);
+  }
+  windows[2].colRange(0, 20).setTo(255);  // strong edges at a tile's border
+  windows[3].setTo(53);
+  detail::HogBatch batch(hog, windows.size() + 2);  // room to spare
+  for (const cv::Mat& w : windows) batch.add(w);
+  std::vector<float> all;
+  batch.compute(all);
+  const std::size_t n = static_cast<std::size_t>(layout.feature_size());
+  ASSERT_EQ(all.size(), windows.size() * n);
+  for (std::size_t k = 0; k < windows.size(); ++k) {
+    std::vector<float> alone;
+    hog.compute(windows[k], alone);
+    EXPECT_TRUE(std::equal(alone.begin(), alone.end(), all.begin() + k * n)) << "window " << k;
+  }
+  EXPECT_THROW(batch.add(windows[0].colRange(0, 64)), InvalidParams);
+  batch.add(windows[0]);
+  batch.add(windows[1]);
+  EXPECT_THROW(batch.add(windows[0]), InvalidParams);  // beyond its capacity
 }
 
 TEST(HogFeatures, RejectImagesOfTheWrongSizeOrType) {

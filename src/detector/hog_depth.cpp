@@ -100,21 +100,31 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
   Scored score(const detail::DepthAccess& depth, const Camera& camera) const {
     Scorer scorer(*this, depth, camera);
     if (params_.search == SearchMode::depth_guided) {
-      for (const detail::WindowGroup& g : detail::depth_guided_windows(depth, camera, params_)) {
-        const std::optional<double> first = scorer.score(g.first);
-        if (!first || *first < params_.score_threshold - params_.cascade_margin) continue;
-        for (const Box& w : g.shifted) scorer.score(w);
+      // Each blob's first window, then the others of the blobs that passed, in two batches.
+      const std::vector<detail::WindowGroup> groups =
+          detail::depth_guided_windows(depth, camera, params_);
+      std::vector<Box> firsts;
+      for (const detail::WindowGroup& g : groups) firsts.push_back(g.first);
+      const std::vector<std::optional<double>> first = scorer.score(firsts);
+      std::vector<Box> others;
+      for (std::size_t k = 0; k < groups.size(); ++k) {
+        if (!first[k] || *first[k] < params_.score_threshold - params_.cascade_margin) continue;
+        const detail::WindowGroup& g = groups[k];
         if (!params_.climb_scales) {
-          for (const Box& w : g.smaller) scorer.score(w);
-          for (const Box& w : g.larger) scorer.score(w);
-        } else if (!scorer.climb(g.smaller, *first)) {
-          scorer.climb(g.larger, *first);
+          for (const auto* scales : {&g.shifted, &g.smaller, &g.larger})
+            others.insert(others.end(), scales->begin(), scales->end());
+          continue;
         }
+        scorer.score(g.shifted);
+        if (!scorer.climb(g.smaller, *first[k])) scorer.climb(g.larger, *first[k]);
       }
+      scorer.score(others);
     } else {
-      for (const Box& w :
-           detail::multiscale_windows(depth.width(), depth.height(), camera, params_))
-        scorer.score(w);
+      const std::vector<Box> all =
+          detail::multiscale_windows(depth.width(), depth.height(), camera, params_);
+      constexpr std::size_t kBatch = 64;  // a mosaic of 64 windows is about half a megabyte
+      for (std::size_t k = 0; k < all.size(); k += kBatch)
+        scorer.score({all.begin() + k, all.begin() + std::min(all.size(), k + kBatch)});
     }
     return std::move(scorer.scored);
   }
@@ -125,29 +135,47 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
            const Camera& camera)
         : det(detector), depth(frame_depth), fy(camera.pinhole.fy) {}
 
-    std::optional<double> score(const Box& w) {
+    // Appends the windows whose reference depth is in range to `scored`, in order, described in
+    // one HOG batch; returns each window's score (nullopt: not scored).
+    std::vector<std::optional<double>> score(const std::vector<Box>& windows) {
       const HogDepthDetectorParams& p = det.params_;
-      if (!detail::sample_depth_window(depth, w, p.layout, sample)) return std::nullopt;
-      const double z = sample.reference_depth_m;
-      if (z < p.min_range_m || z > p.max_range_m) return std::nullopt;
-      if (p.search == SearchMode::multiscale && p.multiscale_check_size) {
-        const double body_m = w.h * z / fy;
-        if (body_m < p.min_body_height_m / 1.25 || body_m > p.max_body_height_m * 1.25)
-          return std::nullopt;
+      detail::HogBatch batch(det.hog_, windows.size());
+      std::vector<std::size_t> kept;
+      for (std::size_t k = 0; k < windows.size(); ++k) {
+        const Box& w = windows[k];
+        if (!detail::sample_depth_window(depth, w, p.layout, sample)) continue;
+        const double z = sample.reference_depth_m;
+        if (z < p.min_range_m || z > p.max_range_m) continue;
+        if (p.search == SearchMode::multiscale && p.multiscale_check_size) {
+          const double body_m = w.h * z / fy;
+          if (body_m < p.min_body_height_m / 1.25 || body_m > p.max_body_height_m * 1.25)
+            continue;
+        }
+        batch.add(sample.image);
+        WindowExtras x;
+        if (p.refine_width) x.silhouette = det.silhouette_columns(sample);
+        scored.windows.push_back({w, 0.0, z, w});
+        scored.extras.push_back(std::move(x));
+        kept.push_back(k);
       }
-      WindowExtras x;
-      det.hog_.compute(sample.image, x.features);
-      const double s = det.model_.score(x.features);
-      if (p.refine_width) x.silhouette = det.silhouette_columns(sample);
-      scored.windows.push_back({w, s, z, w});
-      scored.extras.push_back(std::move(x));
-      return s;
+      batch.compute(features);
+      const std::size_t n = static_cast<std::size_t>(p.layout.feature_size());
+      const std::size_t base = scored.windows.size() - kept.size();
+      std::vector<std::optional<double>> scores(windows.size());
+      for (std::size_t i = 0; i < kept.size(); ++i) {
+        std::vector<float>& f = scored.extras[base + i].features;
+        f.assign(features.begin() + static_cast<std::ptrdiff_t>(i * n),
+                 features.begin() + static_cast<std::ptrdiff_t>((i + 1) * n));
+        scored.windows[base + i].score = det.model_.score(f);
+        scores[kept[i]] = scored.windows[base + i].score;
+      }
+      return scores;
     }
 
     // Scores `scales` in order while each beats the best so far; true when the first did.
     bool climb(const std::vector<Box>& scales, double best) {
       for (std::size_t k = 0; k < scales.size(); ++k) {
-        const std::optional<double> s = score(scales[k]);
+        const std::optional<double> s = score({scales[k]}).front();
         if (!s || *s <= best) return k > 0;
         best = *s;
       }
@@ -158,6 +186,7 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
     const detail::DepthAccess& depth;
     double fy;
     detail::WindowSample sample;
+    std::vector<float> features;  // a batch's, concatenated
     Scored scored;
   };
 

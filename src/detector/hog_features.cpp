@@ -1,6 +1,7 @@
 #include "hog_features.hpp"
 
 #include <cmath>
+#include <opencv2/core.hpp>
 #include <string>
 
 #include "orient/error.hpp"
@@ -77,6 +78,35 @@ void HogComputer::compute(const cv::Mat& window_8u, std::vector<float>& out) con
                         std::to_string(hog_.winSize.width) + "x" +
                         std::to_string(hog_.winSize.height) + " pixels");
   hog_.compute(window_8u, out);
+}
+
+HogBatch::HogBatch(const HogComputer& hog, std::size_t capacity)
+    : hog_(hog),
+      // Zeros: the gradient of the last tile's border reads the column beyond it.
+      mosaic_(cv::Mat::zeros(hog.window_size().height + 2,
+                             static_cast<int>(capacity) * (hog.window_size().width + 2), CV_8UC1)) {
+  locations_.reserve(capacity);
+}
+
+void HogBatch::add(const cv::Mat& window_8u) {
+  const cv::Size size = hog_.window_size();
+  if (window_8u.type() != CV_8UC1 || window_8u.size() != size)
+    throw InvalidParams("hog_features: the window image must be CV_8UC1 of " +
+                        std::to_string(size.width) + "x" + std::to_string(size.height) +
+                        " pixels");
+  const int x = static_cast<int>(locations_.size()) * (size.width + 2);
+  if (x >= mosaic_.cols) throw InvalidParams("HogBatch: more windows than its capacity");
+  // The border cv::HOGDescriptor's gradient gives a lone window (reflect-101).
+  cv::copyMakeBorder(window_8u, mosaic_(cv::Rect(x, 0, size.width + 2, size.height + 2)), 1, 1,
+                     1, 1, cv::BORDER_REFLECT_101);
+  locations_.emplace_back(x + 1, 1);
+}
+
+void HogBatch::compute(std::vector<float>& out) const {
+  out.clear();
+  if (locations_.empty()) return;
+  const int used = static_cast<int>(locations_.size()) * (hog_.window_size().width + 2);
+  hog_.hog_.compute(mosaic_.colRange(0, used), out, cv::Size(), cv::Size(), locations_);
 }
 
 }  // namespace detail
