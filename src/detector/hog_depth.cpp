@@ -148,8 +148,7 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
         if (z < p.min_range_m || z > p.max_range_m) continue;
         if (p.search == SearchMode::multiscale && p.multiscale_check_size) {
           const double body_m = w.h * z / fy;
-          if (body_m < p.min_body_height_m / 1.25 || body_m > p.max_body_height_m * 1.25)
-            continue;
+          if (body_m < p.min_body_height_m / 1.25 || body_m > p.max_body_height_m * 1.25) continue;
         }
         batch.add(sample.image);
         WindowExtras x;

@@ -72,11 +72,15 @@ HogComputer::HogComputer(const HogDepthLayout& layout)
   layout.validate();
 }
 
-void HogComputer::compute(const cv::Mat& window_8u, std::vector<float>& out) const {
+void HogComputer::check_window(const cv::Mat& window_8u) const {
   if (window_8u.type() != CV_8UC1 || window_8u.size() != hog_.winSize)
     throw InvalidParams("hog_features: the window image must be CV_8UC1 of " +
                         std::to_string(hog_.winSize.width) + "x" +
                         std::to_string(hog_.winSize.height) + " pixels");
+}
+
+void HogComputer::compute(const cv::Mat& window_8u, std::vector<float>& out) const {
+  check_window(window_8u);
   hog_.compute(window_8u, out);
 }
 
@@ -89,16 +93,13 @@ HogBatch::HogBatch(const HogComputer& hog, std::size_t capacity)
 }
 
 void HogBatch::add(const cv::Mat& window_8u) {
+  hog_.check_window(window_8u);
   const cv::Size size = hog_.window_size();
-  if (window_8u.type() != CV_8UC1 || window_8u.size() != size)
-    throw InvalidParams("hog_features: the window image must be CV_8UC1 of " +
-                        std::to_string(size.width) + "x" + std::to_string(size.height) +
-                        " pixels");
   const int x = static_cast<int>(locations_.size()) * (size.width + 2);
   if (x >= mosaic_.cols) throw InvalidParams("HogBatch: more windows than its capacity");
   // The border cv::HOGDescriptor's gradient gives a lone window (reflect-101).
-  cv::copyMakeBorder(window_8u, mosaic_(cv::Rect(x, 0, size.width + 2, size.height + 2)), 1, 1,
-                     1, 1, cv::BORDER_REFLECT_101);
+  cv::copyMakeBorder(window_8u, mosaic_(cv::Rect(x, 0, size.width + 2, size.height + 2)), 1, 1, 1,
+                     1, cv::BORDER_REFLECT_101);
   locations_.emplace_back(x + 1, 1);
 }
 

@@ -18,6 +18,8 @@ class HogComputer {
 
  private:
   friend class HogBatch;
+  // Throws InvalidParams unless the image is CV_8UC1 of the layout's window size.
+  void check_window(const cv::Mat& window_8u) const;
   cv::HOGDescriptor hog_;
 };
 
