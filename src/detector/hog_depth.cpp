@@ -110,13 +110,13 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
       for (std::size_t k = 0; k < groups.size(); ++k) {
         if (!first[k] || *first[k] < params_.score_threshold - params_.cascade_margin) continue;
         const detail::WindowGroup& g = groups[k];
-        if (!params_.climb_scales) {
+        if (params_.climb_scales) {  // each step depends on the last score: no batch
+          scorer.score(g.shifted);
+          if (!scorer.climb(g.smaller, *first[k])) scorer.climb(g.larger, *first[k]);
+        } else {
           for (const auto* scales : {&g.shifted, &g.smaller, &g.larger})
             others.insert(others.end(), scales->begin(), scales->end());
-          continue;
         }
-        scorer.score(g.shifted);
-        if (!scorer.climb(g.smaller, *first[k])) scorer.climb(g.larger, *first[k]);
       }
       scorer.score(others);
     } else {
