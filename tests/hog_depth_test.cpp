@@ -279,6 +279,7 @@ TEST_F(HogDepthDetectorTest, CreateChecksParamsAndTheModelsLayout) {
                    +[](HogDepthDetectorParams& q) { q.scale_step = 1.0; },
                    +[](HogDepthDetectorParams& q) { q.grid_step_px = 0; },
                    +[](HogDepthDetectorParams& q) { q.cut_head_top_m = 0.5; },
+                   +[](HogDepthDetectorParams& q) { q.head_radius_m = 0.0; },
                    +[](HogDepthDetectorParams& q) { q.position.front_quantile = 2.0; }}) {
     HogDepthDetectorParams q;
     bad(q);

@@ -61,7 +61,28 @@ TEST(DepthGuidedProposals, SplitAGroupAtTheHeadsAndIgnoreTheWallBehindThem) {
   const std::vector<Box> w = propose_windows(r.frame, cam, HogDepthDetectorParams{});
   for (const Box& truth : r.persons)
     EXPECT_TRUE(std::any_of(w.begin(), w.end(), [&](const Box& b) { return matches(b, truth); }));
-  EXPECT_LE(w.size(), 6u);
+  EXPECT_LE(w.size(), 12u) << "per person a slice and a head blob, three heights each";
+}
+
+TEST(DepthGuidedProposals, GiveAPersonHalfBehindAnotherWindowsOfTheirOwn) {
+  const Camera cam = synth::camera();
+  synth::Scene s;
+  synth::add_floor(s);
+  // A shorter person 0.2 m in front of a taller one and 0.3 m beside: one blob on the floor
+  // grid, narrower than two people side by side, whose windows take the taller one's head.
+  synth::add_person(s, -0.05, 2.5, 0.0, 0.95);
+  synth::add_person(s, 0.25, 2.7, 0.0, 1.05);
+  const synth::Rendered r = synth::render(s, cam);
+  ASSERT_EQ(r.persons.size(), 2u);
+  const auto found = [&](const HogDepthDetectorParams& p, const Box& truth) {
+    const std::vector<Box> w = propose_windows(r.frame, cam, p);
+    return std::any_of(w.begin(), w.end(), [&](const Box& b) { return matches(b, truth); });
+  };
+  HogDepthDetectorParams one_blob;
+  one_blob.split_at_heads = false;
+  EXPECT_FALSE(found(one_blob, r.persons[0]));
+  EXPECT_TRUE(found(HogDepthDetectorParams{}, r.persons[0]));
+  EXPECT_TRUE(found(HogDepthDetectorParams{}, r.persons[1]));
 }
 
 TEST(DepthGuidedProposals, ReachAboveTheImageForACutHeadAndBeyondASideBorder) {

@@ -273,6 +273,7 @@ void HogDepthDetectorParams::validate() const {
   require(std::isfinite(peak_prominence_m) && peak_prominence_m >= 0.0, "peak_prominence_m",
           "must be non-negative");
   require(positive(person_half_width_m), "person_half_width_m", "must be positive");
+  require(positive(head_radius_m), "head_radius_m", "must be positive");
   require(std::isfinite(scale_step) && scale_step > 1.0 && scale_step <= 4.0, "scale_step",
           "must be in (1, 4]");
   require(multiscale_stride_cells >= 1, "multiscale_stride_cells", "must be at least 1");

@@ -104,6 +104,11 @@ class Grid {
   }
 
   const std::vector<Cell>& cells() const { return cells_; }
+  /// Index into cells() of the cell at (ix, iy), -1 when it is empty or off the grid.
+  int index(int ix, int iy) const {
+    if (ix < 0 || iy < 0 || ix >= nx_ || iy >= ny_) return -1;
+    return index_[static_cast<std::size_t>(iy) * nx_ + ix];
+  }
 
  private:
   double cell_, x0_;
@@ -155,6 +160,60 @@ std::vector<Blob> split_component(const std::vector<int>& members, const std::ve
     for (int m : members)
       if (std::abs(key(cells[m]) - k) * p.cell_m <= p.person_half_width_m) b.add(cells[m]);
     out.push_back(b);
+  }
+  return out;
+}
+
+// Per head top of a component (HogDepthDetectorParams::split_at_heads), the cells within
+// person_half_width_m of it that are nearer to it than to another; nothing with fewer than two.
+// `component[i]` is cell i's component, so that a neighbouring blob's cells do not count.
+std::vector<Blob> head_blobs(const std::vector<int>& members, const std::vector<int>& component,
+                             const Grid& grid, const HogDepthDetectorParams& p) {
+  // A cell reaching the top of the height band is cut there: a wall, a door or a tall cupboard.
+  constexpr float kBandTopMarginM = 0.05f;
+  const std::vector<Cell>& cells = grid.cells();
+  const int reach = static_cast<int>(std::ceil(p.person_half_width_m / p.cell_m));
+  const double head_r2 = std::pow(p.head_radius_m / p.cell_m, 2);
+  const double half_w2 = std::pow(p.person_half_width_m / p.cell_m, 2);
+  const auto centre = [&](const Cell& c) {
+    return Eigen::Vector2d(c.sum_xg / c.count, c.sum_yg / c.count);
+  };
+  std::vector<int> heads;
+  for (int a : members) {
+    const Cell& c = cells[a];
+    if (c.max_h < p.min_top_height_m || c.max_h > p.max_point_height_m - kBandTopMarginM) continue;
+    // Across the line of sight from the camera (G's origin) to the cell: left and right.
+    const Eigen::Vector2d ray = centre(c).normalized();
+    bool highest = true;
+    std::array<bool, 2> falls{false, false};
+    for (int dy = -reach; dy <= reach && highest; ++dy)
+      for (int dx = -reach; dx <= reach && highest; ++dx) {
+        const int b = grid.index(c.ix + dx, c.iy + dy);
+        const double d2 = dx * dx + dy * dy;
+        if (b < 0 || b == a || component[b] != component[a] || d2 > half_w2) continue;
+        const float h = cells[b].max_h;
+        if (d2 <= head_r2 && (h > c.max_h || (h == c.max_h && b < a))) highest = false;
+        const Eigen::Vector2d off = centre(cells[b]) - centre(c);
+        const double across = ray.x() * off.y() - ray.y() * off.x();
+        if (std::abs(across) >= 0.5 * p.cell_m && h <= c.max_h - p.peak_prominence_m)
+          falls[across > 0.0] = true;
+      }
+    if (highest && falls[0] && falls[1]) heads.push_back(a);
+  }
+  if (heads.size() < 2) return {};
+  std::vector<Blob> out(heads.size());
+  for (int m : members) {
+    std::size_t nearest = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < heads.size(); ++k) {
+      const double d2 = std::pow(cells[m].ix - cells[heads[k]].ix, 2) +
+                        std::pow(cells[m].iy - cells[heads[k]].iy, 2);
+      if (d2 < best) {
+        best = d2;
+        nearest = k;
+      }
+    }
+    if (best <= half_w2) out[nearest].add(cells[m]);
   }
   return out;
 }
@@ -232,11 +291,21 @@ std::vector<WindowGroup> depth_guided_windows(const DepthAccess& depth, const Ca
     }
   }
 
+  const std::vector<std::vector<int>> components = grid.components();
+  std::vector<int> component(grid.cells().size());
+  for (std::size_t k = 0; k < components.size(); ++k)
+    for (int m : components[k]) component[static_cast<std::size_t>(m)] = static_cast<int>(k);
   std::vector<Blob> blobs;
-  for (const std::vector<int>& comp : grid.components())
-    for (const Blob& b : split_component(comp, grid.cells(), p))
+  for (const std::vector<int>& comp : components) {
+    std::vector<Blob> found = split_component(comp, grid.cells(), p);
+    // Beside the split's slices: a slice spans the blob's whole depth, so it also holds the
+    // people in front of and behind its head, and its windows sit between them.
+    if (p.split_at_heads)
+      for (const Blob& h : head_blobs(comp, component, grid, p)) found.push_back(h);
+    for (const Blob& b : found)
       if (b.sum.count >= p.min_blob_points && (b.sum.max_h >= p.min_top_height_m || b.sum.cut_top))
         blobs.push_back(b);
+  }
   std::sort(blobs.begin(), blobs.end(),
             [](const Blob& a, const Blob& b) { return a.depth() < b.depth(); });
 
