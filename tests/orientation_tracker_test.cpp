@@ -282,6 +282,24 @@ TEST(OrientationTracker, ASustainedJumpIsAcceptedAfterRecoveryMeasurements) {
   EXPECT_FALSE(s.measurement_rejected);
 }
 
+TEST(OrientationTracker, AnOccasionalReadingNearAWrongStateDoesNotHoldItThere) {
+  // The state is a flip (30) of what the regressor now says (-150), but every fourth reading
+  // flips back near the state and is accepted: the rejected ones still fill the window.
+  OrientationTrackerParams p;
+  const auto tracker = OrientationTracker::create(p);
+  settle(*tracker, 30.0, 60);
+  int restarted_at = -1;
+  OrientationState s;
+  for (int k = 0; k < 30 && restarted_at < 0; ++k) {
+    s = tracker->update((60 + k) * kDt, measured(k % 4 == 3 ? 35.0 : -150.0), kSpot,
+                        Vector2d::Zero());
+    if (s.restarted) restarted_at = k;
+  }
+  ASSERT_GE(restarted_at, 0) << "never recovered";
+  EXPECT_LT(restarted_at, p.recovery_window);
+  EXPECT_LT(abs_diff_deg(*s.orientation_deg, -150.0), 5.0);
+}
+
 TEST(OrientationTracker, ScatteredOutliersNeverRestartIt) {
   // Every third measurement is a flip: they are rejected, never agree long enough to restart.
   const auto tracker = OrientationTracker::create();
@@ -495,6 +513,9 @@ TEST(OrientationTrackerParams, ValidateNamesTheField) {
   p = {};
   p.recovery_measurements = 0;
   expect_invalid(p, "recovery_measurements");
+  p = {};
+  p.recovery_window = p.recovery_measurements - 1;
+  expect_invalid(p, "recovery_window");
   p = {};
   p.speed_hysteresis_mps = p.min_speed_mps;
   expect_invalid(p, "speed_hysteresis_mps");

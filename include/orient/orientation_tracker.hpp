@@ -46,13 +46,16 @@ struct OrientationTrackerParams {
   /// ... but a measurement within this of the prediction is never an outlier, degrees: a person
   /// turning at a corner turns faster than the rate model expects, and a flip is ~180 off.
   double accept_within_deg = 90.0;
-  /// Recovery from a wrong state (a flip taken for real, a turn faster than the gate): after
-  /// recovery_measurements consecutive rejected measurements that agree with each other (each
-  /// within recovery_spread_deg of the latest), the filter restarts at the latest one; after
-  /// recovery_walking_measurements consecutive rejected ones within forward_gate_deg of a moving
-  /// person's walking direction, sooner. (Not at once: a person walking backwards whose
-  /// measurement flips for a frame looks the same as a wrong state of a person walking forwards.)
+  /// Recovery from a wrong state (a flip taken for real, a turn faster than the gate): when
+  /// recovery_measurements of the latest recovery_window measurements were rejected and agree
+  /// with each other (each within recovery_spread_deg of the latest), the filter restarts at the
+  /// latest one (a window, not a run: a noisy regressor's occasional reading near the wrong state
+  /// is accepted and must not start the count again); after recovery_walking_measurements
+  /// consecutive rejected ones within forward_gate_deg of a moving person's walking direction,
+  /// sooner. (Not at once: a person walking backwards whose measurement flips for a frame looks
+  /// the same as a wrong state of a person walking forwards.)
   int recovery_measurements = 6;
+  int recovery_window = 8;
   double recovery_spread_deg = 30.0;
   int recovery_walking_measurements = 2;
 

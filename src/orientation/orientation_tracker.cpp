@@ -1,5 +1,6 @@
 #include "orient/orientation_tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <string>
@@ -49,6 +50,8 @@ void OrientationTrackerParams::validate() const {
           "accept_within_deg", accept_within_deg, "must be in [0, 180)");
   require(recovery_measurements >= 1, "recovery_measurements", recovery_measurements,
           "must be >= 1");
+  require(recovery_window >= recovery_measurements, "recovery_window", recovery_window,
+          "must be >= recovery_measurements");
   require(recovery_walking_measurements >= 1, "recovery_walking_measurements",
           recovery_walking_measurements, "must be >= 1");
   require(non_negative(recovery_spread_deg) && recovery_spread_deg <= 180.0, "recovery_spread_deg",
@@ -134,7 +137,7 @@ class OrientationTrackerImpl final : public OrientationTracker {
       if (out.restarted) start(*meas);
       meas.reset();  // an outlier, or the new state (fusing it again would count it twice)
     } else if (meas) {
-      clear_rejected();
+      accept(*out.measured_orientation_deg);
       if (!kf_) {
         start(*meas);
         meas.reset();
@@ -205,24 +208,33 @@ class OrientationTrackerImpl final : public OrientationTracker {
     return (position - p0) / (t - t0);
   }
 
-  /// Records a rejected measurement; returns whether the rejected measurements say the state is
-  /// wrong: enough consecutive ones agree with the walking direction, or with each other.
+  /// Records a rejected measurement; returns whether the recent measurements say the state is
+  /// wrong: enough consecutive rejected ones agree with the walking direction, or enough of the
+  /// window's rejected ones with each other.
   bool reject(double z_deg, const std::optional<double>& theta_deg) {
-    rejected_.push_back(z_deg);
-    if (static_cast<int>(rejected_.size()) > p_.recovery_measurements)
-      rejected_.erase(rejected_.begin());
+    remember(z_deg, true);
     walking_support_ = theta_deg && abs_diff_deg(*theta_deg, z_deg) <= p_.forward_gate_deg
                            ? walking_support_ + 1
                            : 0;
     if (walking_support_ >= p_.recovery_walking_measurements) return true;
-    if (static_cast<int>(rejected_.size()) < p_.recovery_measurements) return false;
-    for (double r : rejected_)
-      if (abs_diff_deg(r, z_deg) > p_.recovery_spread_deg) return false;
-    return true;
+    const auto agreeing = std::count_if(recent_.begin(), recent_.end(), [&](const auto& m) {
+      return m.second && abs_diff_deg(m.first, z_deg) <= p_.recovery_spread_deg;
+    });
+    return agreeing >= p_.recovery_measurements;
+  }
+
+  void accept(double z_deg) {
+    remember(z_deg, false);
+    walking_support_ = 0;
+  }
+
+  void remember(double z_deg, bool rejected) {
+    recent_.emplace_back(z_deg, rejected);
+    if (static_cast<int>(recent_.size()) > p_.recovery_window) recent_.pop_front();
   }
 
   void clear_rejected() {
-    rejected_.clear();
+    recent_.clear();
     walking_support_ = 0;
   }
 
@@ -251,8 +263,9 @@ class OrientationTrackerImpl final : public OrientationTracker {
   OrientationTrackerParams p_;
   std::optional<KalmanFilter> kf_;
   std::optional<OrientationState> last_;
-  /// The latest (up to recovery_measurements) consecutive rejected measurements, oldest first.
-  std::vector<double> rejected_;
+  /// The latest (up to recovery_window) measurements since the last start, oldest first, and
+  /// whether each was rejected.
+  std::deque<std::pair<double, bool>> recent_;
   int walking_support_ = 0;  ///< how many of them in a row agreed with the walking direction
   std::deque<std::pair<double, Eigen::Vector2d>> history_;  ///< (t, floor position)
 };
