@@ -228,8 +228,8 @@ struct HogDepthDetectorParams {
   double peak_prominence_m = 0.1;     ///< a head rises this much above the shoulders beside it
   double person_half_width_m = 0.35;  ///< half-width of the slice of a split blob around a peak
   /// People close together (one half behind another, a group) make one blob of the floor grid,
-  /// whose windows sit between them. True: a blob with two or more head tops also proposes the
-  /// cells within person_half_width_m of each head (nearest head first) as a blob of its own. A
+  /// whose windows sit between them. True: a blob with two or more head tops also proposes, per
+  /// head, the cells within person_half_width_m of it and nearer to it than to another head. A
   /// head top is the blob's highest cell within head_radius_m, below max_point_height_m (a cell
   /// reaching it is a wall or tall furniture), with a cell peak_prominence_m lower on both sides
   /// across the line of sight within person_half_width_m (shoulders, or a side-on body).

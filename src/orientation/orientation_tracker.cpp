@@ -175,7 +175,7 @@ class OrientationTrackerImpl final : public OrientationTracker {
   void reset() override {
     kf_.reset();
     last_.reset();
-    clear_rejected();
+    clear_recent();
     history_.clear();
   }
 
@@ -233,7 +233,7 @@ class OrientationTrackerImpl final : public OrientationTracker {
     if (static_cast<int>(recent_.size()) > p_.recovery_window) recent_.pop_front();
   }
 
-  void clear_rejected() {
+  void clear_recent() {
     recent_.clear();
     walking_support_ = 0;
   }
@@ -244,7 +244,7 @@ class OrientationTrackerImpl final : public OrientationTracker {
     P(0, 0) = m.R(0, 0);
     P(1, 1) = p_.initial_rate_std_deg_s * p_.initial_rate_std_deg_s;
     kf_.emplace(Eigen::Vector2d(m.z(0), 0.0), P, std::vector<int>{0});
-    clear_rejected();
+    clear_recent();
   }
 
   /// Motion state from |theta - alpha|, with each boundary moved away from the last state.
@@ -266,7 +266,7 @@ class OrientationTrackerImpl final : public OrientationTracker {
   /// The latest (up to recovery_window) measurements since the last start, oldest first, and
   /// whether each was rejected.
   std::deque<std::pair<double, bool>> recent_;
-  int walking_support_ = 0;  ///< how many of them in a row agreed with the walking direction
+  int walking_support_ = 0;  ///< rejected measurements in a row near the walking direction
   std::deque<std::pair<double, Eigen::Vector2d>> history_;  ///< (t, floor position)
 };
 
