@@ -183,7 +183,8 @@ std::vector<Blob> head_blobs(const std::vector<int>& members, const std::vector<
     const Cell& c = cells[a];
     if (c.max_h < p.min_top_height_m || c.max_h > p.max_point_height_m - kBandTopMarginM) continue;
     // Across the line of sight from the camera (G's origin) to the cell: left and right.
-    const Eigen::Vector2d ray = centre(c).normalized();
+    const Eigen::Vector2d at = centre(c);
+    const Eigen::Vector2d ray = at.normalized();
     bool highest = true;
     std::array<bool, 2> falls{false, false};
     for (int dy = -reach; dy <= reach && highest; ++dy)
@@ -193,7 +194,7 @@ std::vector<Blob> head_blobs(const std::vector<int>& members, const std::vector<
         if (b < 0 || b == a || component[b] != component[a] || d2 > half_w2) continue;
         const float h = cells[b].max_h;
         if (d2 <= head_r2 && (h > c.max_h || (h == c.max_h && b < a))) highest = false;
-        const Eigen::Vector2d off = centre(cells[b]) - centre(c);
+        const Eigen::Vector2d off = centre(cells[b]) - at;
         const double across = ray.x() * off.y() - ray.y() * off.x();
         if (std::abs(across) >= 0.5 * p.cell_m && h <= c.max_h - p.peak_prominence_m)
           falls[across > 0.0] = true;
@@ -292,9 +293,12 @@ std::vector<WindowGroup> depth_guided_windows(const DepthAccess& depth, const Ca
   }
 
   const std::vector<std::vector<int>> components = grid.components();
-  std::vector<int> component(grid.cells().size());
-  for (std::size_t k = 0; k < components.size(); ++k)
-    for (int m : components[k]) component[static_cast<std::size_t>(m)] = static_cast<int>(k);
+  std::vector<int> component;  // each cell's, for the head blobs
+  if (p.split_at_heads) {
+    component.resize(grid.cells().size());
+    for (std::size_t k = 0; k < components.size(); ++k)
+      for (int m : components[k]) component[static_cast<std::size_t>(m)] = static_cast<int>(k);
+  }
   std::vector<Blob> blobs;
   for (const std::vector<int>& comp : components) {
     std::vector<Blob> found = split_component(comp, grid.cells(), p);
