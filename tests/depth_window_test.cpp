@@ -53,6 +53,28 @@ TEST(NormaliseDepthWindow, FlattensEverythingBeyondTheMarginToOneBackgroundValue
             cv::saturate_cast<std::uint8_t>(128.0 - 0.2 * layout.depth_gain_per_m));
 }
 
+TEST(NormaliseDepthWindow, ShowsWhatIsInFrontOfThePersonAsBackground) {
+  HogDepthLayout layout;
+  const std::uint8_t background =
+      cv::saturate_cast<std::uint8_t>(128.0 - layout.depth_gain_per_m * layout.background_margin_m);
+  // Somebody 1 m nearer covers the person's right shoulder (window columns 0.7-1.0 and rows
+  // 0.2-0.6 of the window), away from the chest that sets z_ref.
+  DepthFrame f = slab_frame(2.0f, 4.0f);
+  cv::rectangle(f.depth, cv::Rect(178, 70, 30, 48), cv::Scalar(1.0f), cv::FILLED);
+  const auto w = normalise_depth_window(f, kWindow, layout);
+  ASSERT_TRUE(w);
+  EXPECT_FLOAT_EQ(static_cast<float>(w->reference_depth_m), 2.0f);
+  EXPECT_EQ(w->image.at<std::uint8_t>(30, 66), background);
+  // Within the margin (a hand 0.4 m in front of the chest) it is part of the person.
+  cv::rectangle(f.depth, cv::Rect(178, 70, 30, 48), cv::Scalar(1.6f), cv::FILLED);
+  EXPECT_EQ(normalise_depth_window(f, kWindow, layout)->image.at<std::uint8_t>(30, 66),
+            cv::saturate_cast<std::uint8_t>(128.0 + 0.4 * layout.depth_gain_per_m));
+  // Off, the occluder saturates near.
+  layout.occluder_margin_m = 0.0;
+  cv::rectangle(f.depth, cv::Rect(178, 70, 30, 48), cv::Scalar(1.0f), cv::FILLED);
+  EXPECT_EQ(normalise_depth_window(f, kWindow, layout)->image.at<std::uint8_t>(30, 66), 255);
+}
+
 TEST(NormaliseDepthWindow, FillsHolesFromTheNearestValidSampleOfTheRow) {
   const HogDepthLayout layout;
   DepthFrame clean = slab_frame(2.0f, 4.0f);

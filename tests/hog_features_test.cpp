@@ -1,10 +1,12 @@
+#include "detector/hog_features.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "detector/hog_features.hpp"
 #include "orient/detector.hpp"
 #include "orient/error.hpp"
 
@@ -91,6 +93,11 @@ TEST(HogDepthLayout, ValidateNamesTheField) {
   layout = HogDepthLayout{};
   layout.block_px = 12;
   EXPECT_THROW(layout.validate(), InvalidParams);
+  for (double bad : {-0.1, std::nan("")}) {
+    layout = HogDepthLayout{};
+    layout.occluder_margin_m = bad;
+    EXPECT_THROW(layout.validate(), InvalidParams) << bad;
+  }
 }
 
 TEST(HogDepthLayout, EqualityComparesEveryField) {
@@ -100,6 +107,9 @@ TEST(HogDepthLayout, EqualityComparesEveryField) {
   EXPECT_NE(a, b);
   b = a;
   b.bins = 12;
+  EXPECT_NE(a, b);
+  b = a;
+  b.occluder_margin_m = 0.0;
   EXPECT_NE(a, b);
 }
 

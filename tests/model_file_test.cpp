@@ -63,6 +63,28 @@ TEST_F(ModelFile, ReadsBackWhatWasWritten) {
   EXPECT_EQ(read_error(good_), "");
 }
 
+TEST_F(ModelFile, AnOptionalHeaderLineIsReadOnlyWhenItIsThere) {
+  const std::string with = dir_.file("with.model");
+  ModelFileWriter("orient-test", 3)
+      .header("pair", 0.1, 7)
+      .header("extra", 2.5)
+      .section("first", "abc\n")
+      .save(with);
+  ModelFileReader r(with, "orient-test", "an orient test file", 3);
+  double a = 0.0, extra = 0.0;
+  int b = 0;
+  r.values("pair", a, b);
+  EXPECT_FALSE(r.optional_values("extr", extra));  // a whole key, not a prefix
+  EXPECT_TRUE(r.optional_values("extra", extra));
+  EXPECT_EQ(extra, 2.5);
+  EXPECT_EQ(r.section("first"), "abc\n");
+
+  ModelFileReader without(good_, "orient-test", "an orient test file", 3);
+  without.values("pair", a, b);
+  EXPECT_FALSE(without.optional_values("extra", extra));
+  EXPECT_EQ(without.section("first"), "abc\n");  // nothing was consumed
+}
+
 TEST_F(ModelFile, EveryDamageIsNamed) {
   const std::string text = slurp(good_);
   const std::string bad = dir_.file("bad.model");
@@ -70,8 +92,9 @@ TEST_F(ModelFile, EveryDamageIsNamed) {
     spit(bad, s);
     return read_error(bad);
   };
-  EXPECT_NE(damaged("orient-other\n" + text.substr(text.find('\n') + 1)).find("not an orient test file"),
-            std::string::npos);
+  EXPECT_NE(
+      damaged("orient-other\n" + text.substr(text.find('\n') + 1)).find("not an orient test file"),
+      std::string::npos);
   std::string v4 = text;
   v4.replace(v4.find("version 3"), 9, "version 4");
   EXPECT_NE(damaged(v4).find("unsupported model format version 4 (this build reads version 3)"),
@@ -79,9 +102,11 @@ TEST_F(ModelFile, EveryDamageIsNamed) {
   std::string header = text;
   header.replace(header.find("pair 0.1 7"), 10, "pair 0.1 x");
   EXPECT_NE(damaged(header).find("expected 'pair' with 2 value(s)"), std::string::npos);
-  EXPECT_NE(damaged(text.substr(0, text.size() - 3)).find("truncated: the second payload has 5 of 8"),
+  EXPECT_NE(
+      damaged(text.substr(0, text.size() - 3)).find("truncated: the second payload has 5 of 8"),
+      std::string::npos);
+  EXPECT_NE(damaged(text.substr(0, 16)).find("truncated: header line 2 is incomplete"),
             std::string::npos);
-  EXPECT_NE(damaged(text.substr(0, 16)).find("truncated: header line 2 is incomplete"), std::string::npos);
   std::string flipped = text;
   flipped[flipped.find("abc")] = 'x';
   EXPECT_NE(damaged(flipped).find("checksum mismatch"), std::string::npos);

@@ -1,3 +1,5 @@
+#include "detector/svm_model.hpp"
+
 #include <gtest/gtest.h>
 #include <svm.h>
 #include <unistd.h>
@@ -11,7 +13,6 @@
 #include <sstream>
 #include <string>
 
-#include "detector/svm_model.hpp"
 #include "orient/detector.hpp"
 #include "orient/error.hpp"
 
@@ -95,6 +96,20 @@ TEST_F(SvmModelFile, KeepsANonDefaultLayout) {
   const DetectorModel m(layout, std::vector<double>(layout.feature_size(), 0.01), 0.5);
   m.save(path("m.model"));
   EXPECT_EQ(DetectorModel::load(path("m.model")).layout(), layout);
+}
+
+TEST_F(SvmModelFile, AFileWithoutTheOccluderMarginLoadsWithItOff) {
+  HogDepthLayout layout;
+  layout.occluder_margin_m = 0.75;
+  DetectorModel(layout, std::vector<double>(layout.feature_size(), 0.01), 0.5)
+      .save(path("on.model"));
+  EXPECT_EQ(DetectorModel::load(path("on.model")).layout(), layout);
+  // A model saved before the margin existed (or with it off) has no line for it.
+  layout.occluder_margin_m = 0.0;
+  DetectorModel(layout, std::vector<double>(layout.feature_size(), 0.01), 0.5)
+      .save(path("off.model"));
+  EXPECT_EQ(slurp(path("off.model")).find("occluder_margin_m"), std::string::npos);
+  EXPECT_EQ(DetectorModel::load(path("off.model")).layout(), layout);
 }
 
 TEST_F(SvmModelFile, ThePayloadIsLibsvmsOwnModel) {

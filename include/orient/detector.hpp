@@ -73,6 +73,12 @@ struct HogDepthLayout {
   double reference_right_rel = 0.7;
   double reference_top_rel = 0.25;
   double reference_bottom_rel = 0.75;
+  /// Depths nearer than z_ref - this margin are something in front of the person (somebody
+  /// nearer, a chair back) and take the background value, as samples outside the image do: the
+  /// window shows the outline of what is seen of the person, not the occluder's edge across it.
+  /// The default lies beyond arm's reach in front of the chest. 0 = off (models saved before
+  /// it, whose files lack the line, load as 0), metres.
+  double occluder_margin_m = 0.5;
 
   /// Length of the HOG feature vector: blocks across x blocks down x cells per block x bins
   /// (3168 for the defaults).
@@ -92,12 +98,13 @@ struct DepthWindow {
 
 /// Samples `window` (pixels; it may extend beyond the image) of `frame` onto the layout's
 /// window grid (nearest pixel) and maps each depth d to v = clamp(128 + gain (z_ref - d), 0, 255).
-/// Depths beyond z_ref + background_margin_m, and samples outside the image or outside what the
-/// sensor sees (sensor_region, depth_frame.hpp), take the background value clamp(128 - gain
-/// margin). Holes (0) take the value of the nearest non-hole sample in the same row (the
-/// background value when the row has none). Adding a constant to every depth leaves
-/// the image unchanged. Empty when the central region has no valid depth (nothing to normalise
-/// to). Throws BadInput for an invalid frame, InvalidParams for an invalid layout.
+/// Depths beyond z_ref + background_margin_m or nearer than z_ref - occluder_margin_m (when on),
+/// and samples outside the image or outside what the sensor sees (sensor_region,
+/// depth_frame.hpp), take the background value clamp(128 - gain margin). Holes (0) take the value
+/// of the nearest non-hole sample in the same row (the background value when the row has none).
+/// Adding a constant to every depth leaves the image unchanged. Empty when the central region has
+/// no valid depth (nothing to normalise to). Throws BadInput for an invalid frame, InvalidParams
+/// for an invalid layout.
 std::optional<DepthWindow> normalise_depth_window(const DepthFrame& frame, const Box& window,
                                                   const HogDepthLayout& layout);
 
@@ -129,9 +136,10 @@ struct BoxRegression {
 ///
 /// File format (text): a header the loader checks, then libsvm's own model text.
 ///   orient-detector                  magic
-///   version 1                        format version
+///   version 2                        format version
 ///   window 72 96 / cell 8 / block 16 / stride 8 / bins 9
 ///   depth_gain_per_m .. / background_margin_m .. / reference_region l r t b
+///   occluder_margin_m ..             only when it is on (absent: 0)
 ///   payload_bytes N / payload_fnv1a64 H   size and checksum of what follows
 ///   libsvm                           then exactly N bytes written by libsvm's svm_save_model
 ///   payload_bytes N / payload_fnv1a64 H / box_regression   then the regression's weights as

@@ -234,6 +234,11 @@ std::string ModelFileReader::line() {
   return s;
 }
 
+std::string_view ModelFileReader::next_key() const {
+  const std::string_view rest = std::string_view(content_).substr(pos_);
+  return rest.substr(0, rest.find_first_of(" \n"));
+}
+
 std::string_view ModelFileReader::section(const std::string& name) {
   std::size_t bytes = 0;
   std::string hash;

@@ -78,6 +78,14 @@ class ModelFileReader {
       throw BadInput(path_, "header line " + std::to_string(line_no_) + ": expected '" + key +
                                 "' with " + std::to_string(sizeof...(T)) + " value(s)");
   }
+  /// Reads the next header line like values() when its key is `key` and returns true; returns
+  /// false, reading nothing, when it is another line (a key that older files lack).
+  template <typename... T>
+  bool optional_values(const char* key, T&... out) {
+    if (next_key() != key) return false;
+    values(key, out...);
+    return true;
+  }
   /// The next section, which must be called `name`; its size and checksum are checked.
   std::string_view section(const std::string& name);
   /// Throws unless the whole file has been read.
@@ -89,6 +97,7 @@ class ModelFileReader {
 
  private:
   std::string line();
+  std::string_view next_key() const;
 
   std::string path_;
   std::string content_;

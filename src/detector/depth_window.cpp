@@ -91,6 +91,8 @@ bool sample_depth_window(const DepthAccess& depth, const Box& window, const HogD
 
   const std::uint8_t background = background_level(layout);
   const double far_m = z_ref + layout.background_margin_m;
+  // Off, nothing valid is nearer than 0.
+  const double near_m = layout.occluder_margin_m > 0.0 ? z_ref - layout.occluder_margin_m : 0.0;
   const double gain = layout.depth_gain_per_m;  // a local: the byte stores below alias memory
   out.image.create(nh, nw, CV_8UC1);
   for (int j = 0; j < nh; ++j) {
@@ -101,7 +103,7 @@ bool sample_depth_window(const DepthAccess& depth, const Box& window, const HogD
     for (int i = 0; i < nw; ++i) {
       const float di = d[i];
       const std::uint8_t code = level(128.0 + gain * (z_ref - di));
-      v[i] = di == kOutsideImage || di > far_m ? background : code;
+      v[i] = di == kOutsideImage || di > far_m || di < near_m ? background : code;
       holes |= di == 0.0f;
     }
     if (holes) fill_row_holes(v, d, nw, background);

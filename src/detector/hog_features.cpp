@@ -41,6 +41,8 @@ void HogDepthLayout::validate() const {
           "must be positive");
   require(std::isfinite(background_margin_m) && background_margin_m > 0.0, "background_margin_m",
           "must be positive");
+  require(std::isfinite(occluder_margin_m) && occluder_margin_m >= 0.0, "occluder_margin_m",
+          "must be finite and >= 0");
   require(fraction(reference_left_rel) && fraction(reference_right_rel) &&
               reference_left_rel < reference_right_rel,
           "reference_left_rel/reference_right_rel", "must satisfy 0 <= left < right <= 1");
@@ -56,7 +58,7 @@ bool HogDepthLayout::operator==(const HogDepthLayout& o) const {
          background_margin_m == o.background_margin_m &&
          reference_left_rel == o.reference_left_rel &&
          reference_right_rel == o.reference_right_rel && reference_top_rel == o.reference_top_rel &&
-         reference_bottom_rel == o.reference_bottom_rel;
+         reference_bottom_rel == o.reference_bottom_rel && occluder_margin_m == o.occluder_margin_m;
 }
 
 namespace detail {

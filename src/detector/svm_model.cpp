@@ -7,10 +7,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <locale>
-#include <sstream>
 #include <cstdlib>
+#include <locale>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <utility>
 
@@ -92,7 +92,8 @@ DetectorModel::DetectorModel(const HogDepthLayout& layout, std::vector<double> w
                         " box regression weights for 4 rows of " +
                         std::to_string(weights_.size() + 1));
   for (double v : box_regression_.weights)
-    if (!std::isfinite(v)) throw InvalidParams("DetectorModel: a box regression weight is not finite");
+    if (!std::isfinite(v))
+      throw InvalidParams("DetectorModel: a box regression weight is not finite");
 }
 
 double DetectorModel::score(const std::vector<float>& features) const {
@@ -180,8 +181,10 @@ void write_layout(ModelFileWriter& w, const HogDepthLayout& l) {
       .header("bins", l.bins)
       .header("depth_gain_per_m", l.depth_gain_per_m)
       .header("background_margin_m", l.background_margin_m)
-      .header("reference_region", l.reference_left_rel, l.reference_right_rel,
-              l.reference_top_rel, l.reference_bottom_rel);
+      .header("reference_region", l.reference_left_rel, l.reference_right_rel, l.reference_top_rel,
+              l.reference_bottom_rel);
+  // Only when on, so that files of layouts without it stay as they were.
+  if (l.occluder_margin_m > 0.0) w.header("occluder_margin_m", l.occluder_margin_m);
 }
 
 void read_layout(ModelFileReader& r, HogDepthLayout& l) {
@@ -194,6 +197,7 @@ void read_layout(ModelFileReader& r, HogDepthLayout& l) {
   r.values("background_margin_m", l.background_margin_m);
   r.values("reference_region", l.reference_left_rel, l.reference_right_rel, l.reference_top_rel,
            l.reference_bottom_rel);
+  if (!r.optional_values("occluder_margin_m", l.occluder_margin_m)) l.occluder_margin_m = 0.0;
 }
 
 LinearSvm train_linear_svm(const std::vector<std::vector<float>>& features,
