@@ -91,7 +91,7 @@ bool sample_depth_window(const DepthAccess& depth, const Box& window, const HogD
 
   const std::uint8_t background = background_level(layout);
   const double far_m = z_ref + layout.background_margin_m;
-  // Off, nothing valid is nearer than 0.
+  // Off: a bound no depth is below (holes are 0 and filled later).
   const double near_m = layout.occluder_margin_m > 0.0 ? z_ref - layout.occluder_margin_m : 0.0;
   const double gain = layout.depth_gain_per_m;  // a local: the byte stores below alias memory
   out.image.create(nh, nw, CV_8UC1);

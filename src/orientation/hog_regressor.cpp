@@ -646,6 +646,7 @@ HogDepthLayout HogRegressorParams::default_layout() {
   l.window_width_px = 40;
   l.window_height_px = 56;
   l.depth_gain_per_m = 300.0;
+  // Off: crops trained with it were no better (docs/results.md, orientation, stop 13).
   l.occluder_margin_m = 0.0;
   return l;
 }
