@@ -89,24 +89,22 @@ bool sample_depth_window(const DepthAccess& depth, const Box& window, const HogD
   const double z_ref = *mid;
   out.reference_depth_m = z_ref;
 
-  const std::uint8_t background = background_level(layout);
+  // The depth code in one vectorised pass, saturated; then the background value where a sample
+  // is outside the view (kOutsideImage), beyond far_m or, when the occluder margin is on, nearer
+  // than near_m (off: 0, below which only kOutsideImage lies; holes are filled after).
+  const double gain = layout.depth_gain_per_m;
   const double far_m = z_ref + layout.background_margin_m;
-  // Off: a bound no depth is below (holes are 0 and filled later).
   const double near_m = layout.occluder_margin_m > 0.0 ? z_ref - layout.occluder_margin_m : 0.0;
-  const double gain = layout.depth_gain_per_m;  // a local: the byte stores below alias memory
-  out.image.create(nh, nw, CV_8UC1);
+  const cv::Mat d(nh, nw, CV_32FC1, out.depth_m.data());
+  d.convertTo(out.image, CV_8UC1, -gain, 128.0 + gain * z_ref);
+  cv::inRange(d, near_m, far_m, out.mask);
+  cv::bitwise_not(out.mask, out.mask);
+  const std::uint8_t background = background_level(layout);
+  out.image.setTo(background, out.mask);
   for (int j = 0; j < nh; ++j) {
-    const float* d = &out.depth_m[static_cast<std::size_t>(j) * nw];
-    std::uint8_t* v = out.image.ptr<std::uint8_t>(j);
-    bool holes = false;
-    // Without branches: a hole's code is overwritten by the fill below.
-    for (int i = 0; i < nw; ++i) {
-      const float di = d[i];
-      const std::uint8_t code = level(128.0 + gain * (z_ref - di));
-      v[i] = di == kOutsideImage || di > far_m || di < near_m ? background : code;
-      holes |= di == 0.0f;
-    }
-    if (holes) fill_row_holes(v, d, nw, background);
+    const float* row = d.ptr<float>(j);
+    if (std::find(row, row + nw, 0.0f) != row + nw)
+      fill_row_holes(out.image.ptr<std::uint8_t>(j), row, nw, background);
   }
   return true;
 }

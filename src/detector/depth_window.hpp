@@ -96,6 +96,7 @@ struct WindowSample {
   cv::Mat image;               ///< CV_8UC1 window image
   double reference_depth_m = 0.0;
   std::vector<float> scratch;  ///< median buffer
+  cv::Mat mask;                ///< background mask buffer
 };
 
 /// Samples and normalises `window` into `out` (see normalise_depth_window). False when the

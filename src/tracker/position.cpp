@@ -76,7 +76,9 @@ std::optional<double> torso_surface_depth(const DepthAccess& depth, const Camera
       const double a = (x - cam.cx) / cam.fx;
       const double gx = z * (rot(0, 0) * a + rot(0, 1) * b + rot(0, 2));
       const double gy = z * (rot(1, 0) * a + rot(1, 1) * b + rot(1, 2));
-      d.push_back(static_cast<float>(std::sqrt(gx * gx + gy * gy)));  // metres: no overflow guard
+      // Squared (metres: no overflow guard): the order, the quantile and the count below need
+      // no square root per pixel.
+      d.push_back(static_cast<float>(gx * gx + gy * gy));
     }
   }
   if (static_cast<int>(d.size()) < params.min_valid_pixels) return std::nullopt;
@@ -84,9 +86,10 @@ std::optional<double> torso_surface_depth(const DepthAccess& depth, const Camera
   // median, which would slide back along an oblique body.
   const auto q = d.begin() + static_cast<std::ptrdiff_t>(params.front_quantile * (d.size() - 1));
   std::nth_element(d.begin(), q, d.end());
-  const double front = *q;
-  const float far = static_cast<float>(front + params.background_margin_m);
-  const auto person = std::count_if(d.begin(), d.end(), [far](float v) { return v <= far; });
+  const double front = std::sqrt(static_cast<double>(*q));
+  const double far_m = front + params.background_margin_m;
+  const auto far2 = static_cast<float>(far_m * far_m);
+  const auto person = std::count_if(d.begin(), d.end(), [far2](float v) { return v <= far2; });
   if (person < params.min_valid_pixels) return std::nullopt;
   return front / horizontal_ray(camera, centre_pixel(box, params)).second;
 }
