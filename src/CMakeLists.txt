@@ -10,6 +10,7 @@ add_library(orient
   io/labels.cpp
   io/results.cpp
   core/kalman.cpp
+  core/kernel_svm.cpp
   core/model_file.cpp
   core/virtual_camera.cpp
   viz/draw.cpp

@@ -6,18 +6,18 @@
 
 #include <svm.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <opencv2/core.hpp>
 #include <string>
 #include <unordered_map>
 #include <utility>
 #include <vector>
 
+#include "../core/kernel_svm.hpp"
 #include "../core/model_file.hpp"
 #include "../detector/depth_window.hpp"
 #include "../detector/hog_features.hpp"
@@ -29,8 +29,14 @@
 namespace orient {
 namespace {
 
+using detail::BinaryReader;
+using detail::fit_projection;
+using detail::make_problem;
 using detail::ModelFileReader;
 using detail::ModelFileWriter;
+using detail::Projection;
+using detail::put_f32;
+using detail::RowMatrix;
 
 constexpr const char* kMagic = "orient-orientation-hog";
 constexpr int kFormatVersion = 2;
@@ -230,83 +236,6 @@ class FeatureExtractor {
   HogRegressorParams p_;
   detail::HogComputer hog_;
   VirtualCameraParams virtual_;
-};
-
-using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// The model file's binary sections: little-endian binary32 and bytes, whatever the host.
-void put_f32(std::string& out, float v) {
-  std::uint32_t u = 0;
-  std::memcpy(&u, &v, sizeof u);
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((u >> (8 * i)) & 0xffu));
-}
-
-class BinaryReader {
- public:
-  BinaryReader(std::string_view bytes, const char* section, const ModelFileReader& rd)
-      : bytes_(bytes), section_(section), rd_(rd) {}
-  // Refuses a section whose size is not `expected` before anything is allocated for it.
-  void expect_size(std::size_t expected, const std::string& what) const {
-    if (bytes_.size() != expected)
-      rd_.fail(std::string("section ") + section_ + " holds " + std::to_string(bytes_.size()) +
-               " bytes, " + what + " need " + std::to_string(expected));
-  }
-  float f32() {
-    std::uint32_t u = 0;
-    for (int i = 0; i < 4; ++i)
-      u |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes_[pos_++])) << (8 * i);
-    float v = 0.0f;
-    std::memcpy(&v, &u, sizeof v);
-    if (!std::isfinite(v))
-      rd_.fail(std::string("section ") + section_ + " holds a non-finite value");
-    return v;
-  }
-  std::uint8_t u8() { return static_cast<std::uint8_t>(bytes_[pos_++]); }
-
- private:
-  std::string_view bytes_;
-  const char* section_;
-  const ModelFileReader& rd_;
-  std::size_t pos_ = 0;
-};
-
-// Raw features -> SVM inputs: standardised (z = (x - mean) / scale), then projected onto the
-// principal components of the standardised training features. The few components keep the
-// model file small and each kernel value cheap; the dropped ones are mostly HOG noise.
-struct Projection {
-  Eigen::VectorXf mean, scale;  ///< per raw feature
-  RowMatrix basis;              ///< components x raw features, orthonormal rows
-
-  Eigen::VectorXf apply(const std::vector<float>& x) const {
-    const Eigen::Map<const Eigen::VectorXf> v(x.data(), static_cast<Eigen::Index>(x.size()));
-    return basis * (v - mean).cwiseQuotient(scale);
-  }
-
-  // The section: binary32 mean and scale per raw feature, then the components' rows.
-  std::string bytes() const {
-    std::string out;
-    for (Eigen::Index j = 0; j < mean.size(); ++j) put_f32(out, mean[j]);
-    for (Eigen::Index j = 0; j < scale.size(); ++j) put_f32(out, scale[j]);
-    for (Eigen::Index i = 0; i < basis.size(); ++i) put_f32(out, basis.data()[i]);
-    return out;
-  }
-
-  static Projection parse(std::string_view bytes, std::size_t features, std::size_t components,
-                          const ModelFileReader& rd) {
-    BinaryReader in(bytes, "projection", rd);
-    in.expect_size(4 * features * (components + 2), std::to_string(features) + " features and " +
-                                                        std::to_string(components) + " components");
-    const auto n = static_cast<Eigen::Index>(features);
-    Projection p;
-    p.mean.resize(n);
-    p.scale.resize(n);
-    p.basis.resize(static_cast<Eigen::Index>(components), n);
-    for (Eigen::Index j = 0; j < n; ++j) p.mean[j] = in.f32();
-    for (Eigen::Index j = 0; j < n; ++j) p.scale[j] = in.f32();
-    for (Eigen::Index i = 0; i < p.basis.size(); ++i) p.basis.data()[i] = in.f32();
-    if (!(p.scale.array() > 0.0f).all()) rd.fail("the projection holds a scale that is not > 0");
-    return p;
-  }
 };
 
 // The two SVRs' merged support vectors (they share most of theirs), one byte per component:
@@ -509,44 +438,6 @@ class HogRegressorImpl final : public HogRegressor {
   RowMatrix sv_;  ///< svrs_.sv decoded
   Eigen::VectorXf sv_sq_;
 };
-
-// Standardisation and the leading principal components of the standardised samples.
-Projection fit_projection(const std::vector<std::vector<float>>& x, int components) {
-  const auto n = static_cast<Eigen::Index>(x.front().size());
-  Eigen::MatrixXd data(static_cast<Eigen::Index>(x.size()), n);
-  for (std::size_t i = 0; i < x.size(); ++i)
-    data.row(static_cast<Eigen::Index>(i)) =
-        Eigen::Map<const Eigen::VectorXf>(x[i].data(), n).cast<double>().transpose();
-  Projection p;
-  const Eigen::RowVectorXd mean = data.colwise().mean();
-  data.rowwise() -= mean;
-  const Eigen::RowVectorXd sd = (data.colwise().squaredNorm() / data.rows()).cwiseSqrt();
-  p.mean = mean.transpose().cast<float>();
-  // A constant feature keeps scale 1 (it is 0 after centring).
-  p.scale = sd.transpose().unaryExpr([](double v) { return v > 1e-6 ? v : 1.0; }).cast<float>();
-  data.array().rowwise() /= p.scale.transpose().cast<double>().array();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(data.transpose() * data);
-  // Eigenvalues ascend: the last columns are the leading components.
-  p.basis = eig.eigenvectors().rightCols(components).rowwise().reverse().transpose().cast<float>();
-  return p;
-}
-
-// libsvm's sparse rows over dense samples; `nodes` must outlive the problem.
-svm_problem make_problem(const std::vector<std::vector<float>>& x, std::vector<svm_node>& nodes,
-                         std::vector<svm_node*>& rows, std::vector<double>& y) {
-  nodes.clear();
-  rows.clear();
-  const std::size_t n = x.front().size();
-  std::vector<std::size_t> start;
-  for (const auto& v : x) {
-    start.push_back(nodes.size());
-    for (std::size_t j = 0; j < n; ++j)
-      if (v[j] != 0.0f) nodes.push_back({static_cast<int>(j + 1), v[j]});
-    nodes.push_back({-1, 0.0});
-  }
-  for (std::size_t s : start) rows.push_back(&nodes[s]);
-  return svm_problem{static_cast<int>(x.size()), y.data(), rows.data()};
-}
 
 // The targets of the two regressions: sin and cos of the ray-relative angles, degrees.
 Eigen::Matrix<double, Eigen::Dynamic, 2> sin_cos(const std::vector<double>& r_deg) {
