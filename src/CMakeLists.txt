@@ -21,6 +21,7 @@ add_library(orient
   detector/nms.cpp
   detector/proposals.cpp
   detector/svm_model.cpp
+  detector/verifier.cpp
   tracker/assignment.cpp
   tracker/box_tracker.cpp
   tracker/world_tracker.cpp

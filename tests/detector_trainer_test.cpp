@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "orient/error.hpp"
@@ -46,6 +47,7 @@ TEST(DetectorTrainer, TrainsASeparatingModelAndReportsProgress) {
 TEST(DetectorTrainer, HardNegativeMiningAddsWhatTheModelGotWrong) {
   const std::vector<TrainingFrame> frames = synth::training_frames(20, 20, 3);
   DetectorTrainerParams p;
+  p.verifier = false;  // the linear stage's own false alarms
   p.hard_negative_rounds = 0;
   p.proposal_negatives_per_frame = 1;  // a deliberately weak first model
   p.random_negatives_per_frame = 1;
@@ -111,10 +113,8 @@ TEST(DetectorTrainer, TheBoxRegressionBringsBoxesCloserToTheTruth) {
   EXPECT_GT(sum_with, sum_without);
 
   // Refitting keeps the SVM; ridge 0 fits nothing.
-  const TrainingResult refit = DetectorTrainer(p).fit_box_regression(r.model, frames.size(),
-                                                                     [&](std::size_t i) {
-                                                                       return frames[i];
-                                                                     });
+  const TrainingResult refit = DetectorTrainer(p).fit_box_regression(
+      r.model, frames.size(), [&](std::size_t i) { return frames[i]; });
   EXPECT_EQ(refit.model.weights(), r.model.weights());
   EXPECT_EQ(refit.model.box_regression().weights, r.model.box_regression().weights);
   p.box_regression_ridge = 0.0;
@@ -143,9 +143,9 @@ TEST(DetectorTrainer, LoadsFramesOnDemandThroughTheLoader) {
     calls.push_back(i);
     return frames[i];
   });
-  // Once for collecting, once per mining round that ran and once for the box regression, in
-  // order.
-  const std::size_t passes = 2 + r.summary.hard_negatives_per_round.size();
+  // Once for collecting, once per mining round that ran, once for the box regression and once
+  // for the verifier, in order.
+  const std::size_t passes = 3 + r.summary.hard_negatives_per_round.size();
   ASSERT_EQ(calls.size(), passes * frames.size());
   for (std::size_t k = 0; k < calls.size(); ++k) EXPECT_EQ(calls[k], k % frames.size());
 }
@@ -181,6 +181,80 @@ TEST(DetectorTrainerParams, ValidateNamesTheField) {
   p = DetectorTrainerParams{};
   p.box_regression_ridge = -1.0;
   EXPECT_THROW(DetectorTrainer{p}, InvalidParams);
+  p = DetectorTrainerParams{};
+  p.verifier_gamma = 0.0;
+  try {
+    DetectorTrainer t(p);
+    FAIL() << "gamma = 0 accepted";
+  } catch (const InvalidParams& e) {
+    EXPECT_NE(std::string(e.what()).find("verifier_gamma"), std::string::npos);
+  }
+  p = DetectorTrainerParams{};
+  p.verifier_search.cascade_margin = -1.0;
+  EXPECT_THROW(DetectorTrainer{p}, InvalidParams);
+}
+
+// The small set's candidates at a low threshold (-1.5, so that the empty rooms give some).
+DetectorTrainerParams verifier_params() {
+  DetectorTrainerParams p = synth::small_training_params();
+  p.verifier = true;
+  p.verifier_search.candidate_threshold = -1.5;
+  p.verifier_components = 16;
+  return p;
+}
+
+TEST(DetectorTrainer, TheVerifierLearnsFromTheRelaxedSearchsCandidates) {
+  const std::vector<TrainingFrame> frames = synth::training_frames(40, 20, 7);
+  const DetectorTrainerParams p = verifier_params();
+  std::size_t verifier_reports = 0;
+  const TrainingResult r = DetectorTrainer(p).train(frames, [&](const TrainingProgress& g) {
+    verifier_reports += g.stage == TrainingProgress::Stage::verifier;
+  });
+  EXPECT_EQ(verifier_reports, frames.size());
+  ASSERT_TRUE(r.model.verifier());
+  EXPECT_GT(r.summary.verifier_positives, 30u);
+  EXPECT_GT(r.summary.verifier_negatives, 0u);
+  EXPECT_EQ(r.summary.verifier_support_vectors, r.model.verifier()->support_vectors());
+  EXPECT_EQ(r.model.verifier()->components(), 16u);
+  EXPECT_DOUBLE_EQ(r.model.verifier()->search().candidate_threshold, -1.5);
+
+  // Unseen frames: with the verifier, fewer false alarms than the linear stage's candidates at
+  // the same threshold, and nearly all of their people.
+  const std::vector<TrainingFrame> test = synth::training_frames(30, 30, 8);
+  HogDepthDetectorParams linear = p.detector;
+  linear.use_verifier = false;
+  linear.score_threshold = -1.5;
+  linear.cascade_margin = p.verifier_search.cascade_margin;
+  const auto candidates = HogDepthDetector::create(linear, r.model);
+  const auto verified = HogDepthDetector::create(p.detector, r.model);
+  const auto count = [&](const HogDepthDetector& d, std::size_t& hits, std::size_t& alarms) {
+    for (const TrainingFrame& f : test)
+      for (const Detection& det : d.detect(f.frame, f.camera)) {
+        double best = 0.0;
+        for (const Box& t : f.persons) best = std::max(best, iou(det.box, t));
+        hits += best >= 0.5;
+        alarms += best <= 0.3;
+      }
+  };
+  std::size_t hits_c = 0, alarms_c = 0, hits_v = 0, alarms_v = 0;
+  count(*candidates, hits_c, alarms_c);
+  count(*verified, hits_v, alarms_v);
+  ASSERT_GT(alarms_c, 0u) << "the candidates should hold false alarms for this test to mean much";
+  EXPECT_LT(alarms_v, alarms_c);
+  EXPECT_GE(hits_v, 0.9 * hits_c);
+
+  // Refitting keeps the SVM and the box regression; a search that finds no candidates fits none.
+  const auto load = [&](std::size_t i) { return frames[i]; };
+  const TrainingResult refit = DetectorTrainer(p).fit_verifier(r.model, frames.size(), load);
+  EXPECT_EQ(refit.model.weights(), r.model.weights());
+  EXPECT_EQ(refit.model.box_regression().weights, r.model.box_regression().weights);
+  EXPECT_EQ(refit.summary.verifier_support_vectors, r.summary.verifier_support_vectors);
+  DetectorTrainerParams none = p;
+  none.verifier_search.candidate_threshold = 50.0;
+  const TrainingResult nothing = DetectorTrainer(none).fit_verifier(r.model, frames.size(), load);
+  EXPECT_FALSE(nothing.model.verifier());
+  EXPECT_EQ(nothing.summary.verifier_support_vectors, 0u);
+  EXPECT_EQ(nothing.model.weights(), r.model.weights());
 }
 
 }  // namespace

@@ -38,8 +38,7 @@ bool positive_example(const PersonLabel& p, const DepthFrame& frame, const Camer
   const Box& b = *p.bbox;
   const cv::Rect view = sensor_region(frame.depth);
   if (b.x <= view.x + 0.5 || b.right() >= view.x + view.width - 0.5) return false;
-  return !p.position_m ||
-         visible_fraction(frame, camera, b, *p.position_m) >= kMinVisibleFraction;
+  return !p.position_m || visible_fraction(frame, camera, b, *p.position_m) >= kMinVisibleFraction;
 }
 
 }  // namespace
@@ -49,6 +48,8 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
     std::vector<std::string> data;
     std::string out;
     std::string boxes_only;
+    std::string verifier_only;
+    bool no_verifier = false;
     DetectorTrainerParams params;
   };
   auto o = std::make_shared<Options>();
@@ -81,7 +82,13 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
       ->capture_default_str();
   cmd->add_option("--boxes-only", o->boxes_only,
                   "Keep this model's SVM and only fit its box regression on DATA");
+  cmd->add_option("--verifier-only", o->verifier_only,
+                  "Keep this model's SVM and box regression and only fit its verifier on DATA");
+  cmd->add_flag("--no-verifier", o->no_verifier, "Train no verifier (the linear stage alone)");
   cmd->callback([o, &g] {
+    if (!o->verifier_only.empty() && (!o->boxes_only.empty() || o->no_verifier))
+      throw CLI::ValidationError("--verifier-only excludes --boxes-only and --no-verifier");
+    o->params.verifier = !o->no_verifier;
     std::vector<LabelledSource> sources;
     std::vector<FrameRef> refs;
     std::size_t unlabelled = 0, unboxed = 0;
@@ -146,8 +153,9 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
       }
       const std::string label =
           p.stage == TrainingProgress::Stage::collecting ? std::string("train-detector collecting")
-          : p.stage == TrainingProgress::Stage::boxes
-              ? std::string("train-detector box regression")
+          : p.stage == TrainingProgress::Stage::boxes ? std::string("train-detector box regression")
+          : p.stage == TrainingProgress::Stage::verifier
+              ? std::string("train-detector verifier candidates")
               : "train-detector mining round " + std::to_string(p.round);
       if (!bar || label != bar_label) {
         if (bar) bar->finish();
@@ -158,14 +166,16 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
     };
     const DetectorTrainer trainer(o->params);
     const TrainingResult result =
-        o->boxes_only.empty()
-            ? trainer.train(refs.size(), load, progress)
-            : trainer.fit_box_regression(DetectorModel::load(o->boxes_only), refs.size(), load,
-                                         progress);
+        !o->boxes_only.empty()      ? trainer.fit_box_regression(DetectorModel::load(o->boxes_only),
+                                                                 refs.size(), load, progress)
+        : !o->verifier_only.empty() ? trainer.fit_verifier(DetectorModel::load(o->verifier_only),
+                                                           refs.size(), load, progress)
+                                    : trainer.train(refs.size(), load, progress);
     if (bar) bar->finish();
     result.model.save(o->out);
     const TrainingSummary& s = result.summary;
-    if (o->boxes_only.empty()) {
+    const bool full = o->boxes_only.empty() && o->verifier_only.empty();
+    if (full) {
       std::cout << "frames:            " << s.frames << "\n"
                 << "positives:         " << s.positives
                 << " (jittered and mirrored copies included)\n"
@@ -181,9 +191,18 @@ void register_train_detector(CLI::App& app, const GlobalOptions& g) {
                 << "support vectors:   " << s.support_vectors << "\n"
                 << "training accuracy: " << 100.0 * s.training_accuracy << " %\n";
     }
-    std::cout << "box regression:    " << s.box_samples << " detections, mean IoU "
-              << s.box_iou_before << " -> " << s.box_iou_after << "\n"
-              << "model:             " << o->out << "\n";
+    if (o->verifier_only.empty())
+      std::cout << "box regression:    " << s.box_samples << " detections, mean IoU "
+                << s.box_iou_before << " -> " << s.box_iou_after << "\n";
+    if (o->params.verifier && o->boxes_only.empty()) {
+      std::cout << "verifier:          " << s.verifier_positives << " positive and "
+                << s.verifier_negatives << " negative candidates, ";
+      if (s.verifier_support_vectors > 0)
+        std::cout << s.verifier_support_vectors << " support vectors\n";
+      else
+        std::cout << "none fitted (it needs both)\n";
+    }
+    std::cout << "model:             " << o->out << "\n";
   });
 }
 

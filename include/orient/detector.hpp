@@ -25,8 +25,10 @@ namespace orient {
 
 /// One detected person.
 struct Detection {
-  Box box;             ///< the upper-body box (docs/formats.md), pixels
-  double score = 0.0;  ///< SVM decision value w.x + b; > 0 leans "person", larger = more certain
+  Box box;  ///< the upper-body box (docs/formats.md), pixels
+  /// SVM decision value w.x + b, or the verifier's when one judged the detection; > 0 leans
+  /// "person", larger = more certain.
+  double score = 0.0;
   /// Distance of the person's nearest torso surface along the optical axis, metres
   /// (torso_surface_depth_m of the box, leaving out what lies in front of the person, see
   /// HogDepthDetectorParams::occluder_depth_ratio; the window's reference depth if empty).
@@ -131,8 +133,43 @@ struct BoxRegression {
   static std::array<double, 4> targets(const Box& from, const Box& to);
 };
 
+namespace detail {
+struct VerifierData;
+}
+
+/// The detector's optional second stage: an RBF C-SVC (libsvm) on a window's linear score and
+/// the leading principal components of its HOG features. The linear SVM alone must be strict to
+/// keep stacked-leaf plants and carried bags out, and then misses people seen in part; with a
+/// verifier the linear stage passes more candidates (a lower threshold, every height of a blob)
+/// and the verifier, trained on such candidates, decides (docs/detector.md, "Verifier").
+/// Immutable; copies share their data.
+class DetectorVerifier {
+ public:
+  /// The candidate search the verifier was trained on and judges: windows scoring at least
+  /// candidate_threshold are candidates, and a blob's other windows are scored when its first
+  /// one scores at least candidate_threshold - cascade_margin.
+  struct Search {
+    double candidate_threshold = -0.6;
+    double cascade_margin = 2.0;
+  };
+
+  explicit DetectorVerifier(std::shared_ptr<const detail::VerifierData> data);
+
+  /// The decision value for a candidate with these HOG features and linear score: > 0 leans
+  /// "person". Throws InvalidParams when features.size() is not the layout's feature size.
+  double decision(const std::vector<float>& features, double score) const;
+
+  const Search& search() const;
+  std::size_t components() const;       ///< principal components of the HOG features
+  std::size_t support_vectors() const;  ///< of the RBF C-SVC
+  const detail::VerifierData& data() const { return *data_; }
+
+ private:
+  std::shared_ptr<const detail::VerifierData> data_;
+};
+
 /// A trained linear classifier over a layout's HOG features: score = w.x + b, with an optional
-/// BoxRegression over the same features.
+/// BoxRegression over the same features and an optional DetectorVerifier.
 ///
 /// File format (text): a header the loader checks, then libsvm's own model text.
 ///   orient-detector                  magic
@@ -142,8 +179,14 @@ struct BoxRegression {
 ///   occluder_margin_m ..             only when it is on (absent: 0)
 ///   payload_bytes N / payload_fnv1a64 H   size and checksum of what follows
 ///   libsvm                           then exactly N bytes written by libsvm's svm_save_model
+///   verifier t m K S gamma rho       only with a verifier: its Search (t, m), K components,
+///                                    S support vectors, the RBF's gamma and libsvm's rho
 ///   payload_bytes N / payload_fnv1a64 H / box_regression   then the regression's weights as
 ///                                    text, 4 lines of feature_size + 1 numbers (empty: none)
+///   ... / verifier_projection        with a verifier: binary32 (little-endian) mean and scale
+///                                    per feature, then K rows of feature_size
+///   ... / verifier_svm               S rows of binary32: coefficient, then K + 1 values (the
+///                                    linear score, then the components)
 /// The payload is a two-class linear C-SVC model (svm-predict can use it). save() writes the
 /// collapsed form, one support vector w with coefficient 1 and rho = -b; load() also accepts a
 /// payload with many support vectors and collapses it.
@@ -154,7 +197,8 @@ class DetectorModel {
   /// finite values. Weights are rounded to the 8 significant digits libsvm's file stores, so
   /// that a saved and re-loaded model scores identically.
   DetectorModel(const HogDepthLayout& layout, std::vector<double> weights, double bias,
-                BoxRegression box_regression = {});
+                BoxRegression box_regression = {},
+                std::optional<DetectorVerifier> verifier = std::nullopt);
 
   /// Throws BadInput(path, reason) for a missing, unreadable, corrupt (checksum), truncated,
   /// wrong-magic or wrong-version file, or a payload libsvm cannot read or that is not a linear
@@ -170,12 +214,14 @@ class DetectorModel {
   const std::vector<double>& weights() const { return weights_; }
   double bias() const { return bias_; }
   const BoxRegression& box_regression() const { return box_regression_; }
+  const std::optional<DetectorVerifier>& verifier() const { return verifier_; }
 
  private:
   HogDepthLayout layout_;
   std::vector<double> weights_;
   double bias_;
   BoxRegression box_regression_;
+  std::optional<DetectorVerifier> verifier_;
 };
 
 /// Where the detector looks.
@@ -199,8 +245,14 @@ struct HogDepthDetectorParams {
   /// People are looked for at depths (along the optical axis) in this range, metres.
   double min_range_m = 0.5;
   double max_range_m = 6.0;
-  /// Windows scoring below this are not people (SVM decision value).
+  /// Windows scoring below this are not people (SVM decision value). With a verifier in use, the
+  /// verifier's Search takes its place (and the cascade margin's).
   double score_threshold = 0.0;
+  /// With a model that has a verifier: true runs it, keeping the candidates whose decision value
+  /// is at least verifier_threshold (their score is then the verifier's decision value); false
+  /// runs the linear stage alone, as for a model without one.
+  bool use_verifier = true;
+  double verifier_threshold = 0.0;
   /// Non-maximum suppression: a window overlapping a better one by IoU above this is dropped.
   double nms_iou = 0.4;
   /// Reported boxes are narrowed to the person's silhouette in the shoulder and upper-arm band

@@ -1,8 +1,8 @@
 #pragma once
 // Training the HOG-on-depth detector (000 section 2.2: positives cropped from upper-body boxes,
-// negatives from everything else, a linear C-SVC with C = 1, stored as libsvm's model), with rounds of hard-negative
-// mining. Works from (depth frame, camera, ground-truth boxes) triples, so any data source (the
-// simulator, a labelled dataset folder) can feed it.
+// negatives from everything else, a linear C-SVC with C = 1, stored as libsvm's model), with rounds
+// of hard-negative mining. Works from (depth frame, camera, ground-truth boxes) triples, so any
+// data source (the simulator, a labelled dataset folder) can feed it.
 
 #include <cstddef>
 #include <cstdint>
@@ -37,6 +37,7 @@ struct TrainingProgress {
     training,    ///< the SVM solver is running
     mining,      ///< looking for hard negatives with the current model
     boxes,       ///< collecting the box regression's samples with the final model
+    verifier,    ///< collecting the verifier's candidates (frames), then training it
   };
   Stage stage = Stage::collecting;
   int round = 0;              ///< 0 = the initial training, 1.. = mining rounds
@@ -51,8 +52,8 @@ struct DetectorTrainerParams {
   /// Its layout becomes the model's; its search proposes negatives and, with its score
   /// threshold, mines hard ones, so train with the params the detector will run with.
   HogDepthDetectorParams detector;
-  double svm_c = 1.0;           ///< C-SVC cost (the 000 document's Table 2)
-  double svm_eps = 0.01;        ///< the solver's stopping tolerance (liblinear, dual)
+  double svm_c = 1.0;     ///< C-SVC cost (the 000 document's Table 2)
+  double svm_eps = 0.01;  ///< the solver's stopping tolerance (liblinear, dual)
   /// Positives: each ground-truth box is cropped as a detector window (the box's height, the
   /// window's aspect, centred on the box), plus jitter_copies copies shifted by N(0, shift) and
   /// scaled by U(1 - scale, 1 + scale), and the left-right mirror of each when `mirror`.
@@ -78,6 +79,17 @@ struct DetectorTrainerParams {
   /// the constants) fits the four corrections. 0 = no regression.
   double box_regression_ridge = 100.0;
   double box_regression_min_iou = 0.4;
+  /// Verifier (DetectorVerifier): after the box regression, the detector runs on every frame
+  /// with the linear stage searching as verifier_search says; each candidate overlapping a
+  /// ground-truth box by IoU >= 0.5 is a positive, each overlapping no person (nor an ignored
+  /// one) by more than negative_max_iou a negative. Their linear scores and HOG features train
+  /// an RBF C-SVC (cost verifier_c, kernel exp(-verifier_gamma |u - v|^2)) on the score and
+  /// verifier_components principal components. false = no verifier.
+  bool verifier = true;
+  DetectorVerifier::Search verifier_search;
+  int verifier_components = 64;
+  double verifier_gamma = 0.05;
+  double verifier_c = 10.0;
   std::uint32_t seed = 1;  ///< jitter and random negatives; the same seed gives the same model
 
   /// Throws InvalidParams naming the field.
@@ -97,6 +109,10 @@ struct TrainingSummary {
   std::size_t box_samples = 0;
   double box_iou_before = 0.0;
   double box_iou_after = 0.0;
+  /// Verifier: its candidates by label and its support vectors (0: none fitted).
+  std::size_t verifier_positives = 0;
+  std::size_t verifier_negatives = 0;
+  std::size_t verifier_support_vectors = 0;
 };
 
 struct TrainingResult {
@@ -126,6 +142,14 @@ class DetectorTrainer {
   TrainingResult fit_box_regression(const DetectorModel& model, std::size_t frame_count,
                                     const TrainingFrameLoader& load,
                                     const TrainingProgressCallback& progress = {}) const;
+
+  /// `model` (its SVM and box regression kept) with a verifier fitted on frames 0 ..
+  /// frame_count - 1 as `verifier` above says (whatever its value), and summary.frames and
+  /// summary.verifier_* filled in; without a verifier (its own dropped, support vectors 0) when
+  /// the candidates lack positives or negatives. Throws like train().
+  TrainingResult fit_verifier(const DetectorModel& model, std::size_t frame_count,
+                              const TrainingFrameLoader& load,
+                              const TrainingProgressCallback& progress = {}) const;
 
   const DetectorTrainerParams& params() const { return params_; }
 

@@ -16,6 +16,7 @@
 #include "orient/error.hpp"
 #include "proposals.hpp"
 #include "svm_model.hpp"
+#include "verifier.hpp"
 
 namespace orient {
 namespace {
@@ -52,9 +53,7 @@ class SampleSet {
   std::size_t mine(const HogDepthDetector& detector, const TrainingFrame& f) {
     std::vector<Detection> hard;
     for (const Detection& d : detector.score_windows(f.frame, f.camera))
-      if (d.score >= p_.detector.score_threshold &&
-          !near_a_person(d.box, f))
-        hard.push_back(d);
+      if (d.score >= p_.detector.score_threshold && !near_a_person(d.box, f)) hard.push_back(d);
     std::sort(hard.begin(), hard.end(),
               [](const Detection& a, const Detection& b) { return a.score > b.score; });
     if (static_cast<int>(hard.size()) > p_.max_hard_negatives_per_frame)
@@ -270,6 +269,50 @@ class BoxSamples {
   std::vector<std::pair<Box, Box>> boxes_;  // (detected, truth) per unmirrored sample
 };
 
+// The verifier's samples: the candidates of the linear stage's relaxed search, labelled.
+class VerifierSamples {
+ public:
+  VerifierSamples(const HogDepthLayout& layout, double negative_max_iou)
+      : layout_(layout), hog_(layout), negative_max_iou_(negative_max_iou) {}
+
+  void collect(const HogDepthDetector& detector, const TrainingFrame& f) {
+    const detail::DepthAccess depth = detail::viewed_depth(f.frame);
+    for (const Detection& d : detector.detect(f.frame, f.camera)) {
+      const double person = max_iou(d.box, f.persons);
+      int label = 0;
+      if (person >= kPositiveIou)
+        label = 1;
+      else if (person <= negative_max_iou_ && max_iou(d.box, f.ignored) <= negative_max_iou_)
+        label = -1;
+      if (label == 0 || !detail::sample_depth_window(depth, d.window, layout_, sample_)) continue;
+      features_.emplace_back();
+      hog_.compute(sample_.image, features_.back());
+      scores_.push_back(d.score);
+      labels_.push_back(label);
+      (label > 0 ? positives_ : negatives_) += 1;
+    }
+  }
+
+  DetectorVerifier fit(const DetectorTrainerParams& p) const {
+    return detail::fit_verifier(features_, scores_, labels_, p.verifier_search,
+                                {p.verifier_components, p.verifier_gamma, p.verifier_c});
+  }
+
+  std::size_t positives() const { return positives_; }
+  std::size_t negatives() const { return negatives_; }
+
+ private:
+  static constexpr double kPositiveIou = 0.5;  // the evaluation's match
+  const HogDepthLayout& layout_;
+  detail::HogComputer hog_;
+  double negative_max_iou_;
+  detail::WindowSample sample_;
+  std::vector<std::vector<float>> features_;
+  std::vector<double> scores_;
+  std::vector<int> labels_;
+  std::size_t positives_ = 0, negatives_ = 0;
+};
+
 TrainingFrame checked(const TrainingFrameLoader& load, std::size_t i) {
   TrainingFrame f = load(i);
   try {
@@ -301,8 +344,16 @@ void DetectorTrainerParams::validate() const {
           "must be non-negative");
   require(std::isfinite(box_regression_ridge) && box_regression_ridge >= 0.0,
           "box_regression_ridge", "must be non-negative");
-  require(box_regression_min_iou > 0.0 && box_regression_min_iou <= 1.0,
-          "box_regression_min_iou", "must be in (0, 1]");
+  require(box_regression_min_iou > 0.0 && box_regression_min_iou <= 1.0, "box_regression_min_iou",
+          "must be in (0, 1]");
+  require(std::isfinite(verifier_search.candidate_threshold), "verifier_search.candidate_threshold",
+          "must be finite");
+  require(std::isfinite(verifier_search.cascade_margin) && verifier_search.cascade_margin >= 0.0,
+          "verifier_search.cascade_margin", "must be non-negative");
+  require(verifier_components >= 1, "verifier_components", "must be at least 1");
+  require(std::isfinite(verifier_gamma) && verifier_gamma > 0.0, "verifier_gamma",
+          "must be positive");
+  require(std::isfinite(verifier_c) && verifier_c > 0.0, "verifier_c", "must be positive");
 }
 
 DetectorTrainer::DetectorTrainer(const DetectorTrainerParams& params) : params_(params) {
@@ -347,7 +398,45 @@ TrainingResult DetectorTrainer::train(std::size_t frame_count, const TrainingFra
   summary.box_samples = fitted.summary.box_samples;
   summary.box_iou_before = fitted.summary.box_iou_before;
   summary.box_iou_after = fitted.summary.box_iou_after;
+  if (params_.verifier) {
+    TrainingResult verified = fit_verifier(fitted.model, frame_count, load, progress);
+    summary.verifier_positives = verified.summary.verifier_positives;
+    summary.verifier_negatives = verified.summary.verifier_negatives;
+    summary.verifier_support_vectors = verified.summary.verifier_support_vectors;
+    fitted.model = std::move(verified.model);
+  }
   return {std::move(fitted.model), std::move(summary)};
+}
+
+TrainingResult DetectorTrainer::fit_verifier(const DetectorModel& model, std::size_t frame_count,
+                                             const TrainingFrameLoader& load,
+                                             const TrainingProgressCallback& progress) const {
+  // The candidates as the detector with this verifier will see them: its search, the box
+  // regression applied, before any verifier.
+  HogDepthDetectorParams search = every_height(params_.detector);
+  search.score_threshold = params_.verifier_search.candidate_threshold;
+  search.cascade_margin = params_.verifier_search.cascade_margin;
+  const DetectorModel linear(model.layout(), model.weights(), model.bias(), model.box_regression());
+  const auto detector = HogDepthDetector::create(search, linear);
+  VerifierSamples samples(model.layout(), params_.negative_max_iou);
+  const auto report = [&](std::size_t frame) {
+    if (progress)
+      progress({TrainingProgress::Stage::verifier, 0, frame, frame_count, samples.positives(),
+                samples.negatives()});
+  };
+  for (std::size_t i = 0; i < frame_count; ++i) {
+    samples.collect(*detector, checked(load, i));
+    report(i + 1);
+  }
+  TrainingResult out{linear, {}};
+  out.summary.frames = frame_count;
+  out.summary.verifier_positives = samples.positives();
+  out.summary.verifier_negatives = samples.negatives();
+  if (samples.positives() == 0 || samples.negatives() == 0) return out;
+  out.model = DetectorModel(model.layout(), model.weights(), model.bias(), model.box_regression(),
+                            samples.fit(params_));
+  out.summary.verifier_support_vectors = out.model.verifier()->support_vectors();
+  return out;
 }
 
 TrainingResult DetectorTrainer::fit_box_regression(const DetectorModel& model,
@@ -370,7 +459,8 @@ TrainingResult DetectorTrainer::fit_box_regression(const DetectorModel& model,
   out.summary.box_samples = samples.size();
   out.summary.box_iou_before = samples.mean_iou({});
   out.summary.box_iou_after = samples.mean_iou(regression);
-  out.model = DetectorModel(model.layout(), model.weights(), model.bias(), std::move(regression));
+  out.model = DetectorModel(model.layout(), model.weights(), model.bias(), std::move(regression),
+                            model.verifier());
   return out;
 }
 

@@ -33,7 +33,10 @@ constexpr double kMaxGapRel = 0.05;   // a gap this wide (about 3 cm) still join
 class HogDepthDetectorImpl final : public HogDepthDetector {
  public:
   HogDepthDetectorImpl(const HogDepthDetectorParams& params, DetectorModel model)
-      : params_(params), model_(std::move(model)), hog_(params.layout) {}
+      : params_(params),
+        model_(std::move(model)),
+        verifier_(params.use_verifier && model_.verifier() ? &*model_.verifier() : nullptr),
+        hog_(params.layout) {}
 
   std::vector<Detection> detect(const DepthFrame& frame, const Camera& camera) const override {
     detail::check_frame(frame, camera);
@@ -41,8 +44,16 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
     const Scored all = score(depth, camera);
     std::vector<Detection> found;
     for (const Detection& d : all.windows)
-      if (d.score >= params_.score_threshold) found.push_back(d);
+      if (d.score >= threshold()) found.push_back(d);
     found = non_max_suppression(std::move(found), params_.nms_iou);
+    if (verifier_) {
+      std::vector<Detection> verified;
+      for (Detection d : found) {
+        d.score = verifier_->decision(all.extras[all.index_of(d.window)].features, d.score);
+        if (d.score >= params_.verifier_threshold) verified.push_back(d);
+      }
+      found = std::move(verified);
+    }
     const Box image{0.0, 0.0, static_cast<double>(depth.width()),
                     static_cast<double>(depth.height())};
     const BoxRegression& regression = model_.box_regression();
@@ -57,8 +68,8 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
       // A window may reach beyond the border for a person it cuts; the box is what is seen.
       d.box = intersect(d.box, image);
       if (!regression.empty()) d.box = intersect(regression.apply(x.features, d.box), image);
-      const double near_limit_m = params_.occluder_depth_ratio * camera.pinhole.fy *
-                                  params_.min_body_height_m / d.window.h;
+      const double near_limit_m =
+          params_.occluder_depth_ratio * camera.pinhole.fy * params_.min_body_height_m / d.window.h;
       if (const auto z =
               detail::torso_surface_depth(depth, camera, d.box, params_.position, near_limit_m))
         d.depth_m = *z;
@@ -108,7 +119,7 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
       const std::vector<std::optional<double>> first = scorer.score(firsts);
       std::vector<Box> others;
       for (std::size_t k = 0; k < groups.size(); ++k) {
-        if (!first[k] || *first[k] < params_.score_threshold - params_.cascade_margin) continue;
+        if (!first[k] || *first[k] < threshold() - cascade_margin()) continue;
         const detail::WindowGroup& g = groups[k];
         if (params_.climb_scales) {  // each step depends on the last score: no batch
           scorer.score(g.shifted);
@@ -237,8 +248,17 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
     return std::make_pair(best_first, best_last);
   }
 
+  // The linear stage's threshold and cascade margin: the verifier's search when it judges.
+  double threshold() const {
+    return verifier_ ? verifier_->search().candidate_threshold : params_.score_threshold;
+  }
+  double cascade_margin() const {
+    return verifier_ ? verifier_->search().cascade_margin : params_.cascade_margin;
+  }
+
   HogDepthDetectorParams params_;
   DetectorModel model_;
+  const DetectorVerifier* verifier_;  ///< model_'s, when in use
   detail::HogComputer hog_;
 };
 
@@ -255,6 +275,7 @@ void HogDepthDetectorParams::validate() const {
               max_range_m <= 100.0,
           "min_range_m/max_range_m", "must satisfy 0 < min < max <= 100 metres");
   require(std::isfinite(score_threshold), "score_threshold", "must be finite");
+  require(std::isfinite(verifier_threshold), "verifier_threshold", "must be finite");
   require(std::isfinite(nms_iou) && nms_iou >= 0.0 && nms_iou <= 1.0, "nms_iou",
           "must be in [0, 1]");
   require(max_candidates >= 1, "max_candidates", "must be at least 1");

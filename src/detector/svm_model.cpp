@@ -17,6 +17,7 @@
 #include "../core/model_file.hpp"
 #include "orient/detector.hpp"
 #include "orient/error.hpp"
+#include "verifier.hpp"
 
 namespace orient {
 namespace {
@@ -71,11 +72,12 @@ std::array<double, 4> BoxRegression::targets(const Box& from, const Box& to) {
 }
 
 DetectorModel::DetectorModel(const HogDepthLayout& layout, std::vector<double> weights, double bias,
-                             BoxRegression box_regression)
+                             BoxRegression box_regression, std::optional<DetectorVerifier> verifier)
     : layout_(layout),
       weights_(std::move(weights)),
       bias_(bias),
-      box_regression_(std::move(box_regression)) {
+      box_regression_(std::move(box_regression)),
+      verifier_(std::move(verifier)) {
   layout_.validate();
   if (static_cast<int>(weights_.size()) != layout_.feature_size())
     throw InvalidParams("DetectorModel: " + std::to_string(weights_.size()) +
@@ -94,6 +96,10 @@ DetectorModel::DetectorModel(const HogDepthLayout& layout, std::vector<double> w
   for (double v : box_regression_.weights)
     if (!std::isfinite(v))
       throw InvalidParams("DetectorModel: a box regression weight is not finite");
+  if (verifier_ && verifier_->data().projection.basis.cols() != layout_.feature_size())
+    throw InvalidParams("DetectorModel: the verifier is for " +
+                        std::to_string(verifier_->data().projection.basis.cols()) +
+                        " features, the layout has " + std::to_string(layout_.feature_size()));
 }
 
 double DetectorModel::score(const std::vector<float>& features) const {
@@ -131,11 +137,15 @@ void DetectorModel::save(const std::string& path) const {
 
   ModelFileWriter w(kMagic, kFormatVersion);
   detail::write_layout(w, layout_);
+  // Only with a verifier, so that files of models without one stay as they were.
+  if (verifier_) detail::write_verifier_header(w, *verifier_);
   std::string boxes;
   const std::size_t n = weights_.size() + 1;
   for (std::size_t i = 0; i < box_regression_.weights.size(); ++i)
     boxes += detail::exact_text(box_regression_.weights[i]) + ((i + 1) % n ? ' ' : '\n');
-  w.section("libsvm", detail::svm_model_text(m, path)).section("box_regression", boxes).save(path);
+  w.section("libsvm", detail::svm_model_text(m, path)).section("box_regression", boxes);
+  if (verifier_) detail::write_verifier_sections(w, *verifier_);
+  w.save(path);
 }
 
 DetectorModel DetectorModel::load(const std::string& path) {
@@ -147,8 +157,14 @@ DetectorModel DetectorModel::load(const std::string& path) {
   } catch (const InvalidParams& e) {
     r.fail(std::string("feature layout: ") + e.what());
   }
+  detail::VerifierHeader verifier_header;
+  const bool has_verifier = detail::read_verifier_header(r, verifier_header);
   const detail::SvmModelPtr m = detail::svm_model_from_text(r.section("libsvm"), path);
   const std::string boxes(r.section("box_regression"));
+  std::optional<DetectorVerifier> verifier;
+  if (has_verifier)
+    verifier = detail::read_verifier_sections(r, verifier_header,
+                                              static_cast<std::size_t>(layout.feature_size()));
   r.finish();
   if (svm_get_svm_type(m.get()) != C_SVC || m->param.kernel_type != LINEAR ||
       svm_get_nr_class(m.get()) != 2 || !m->label)
@@ -165,7 +181,7 @@ DetectorModel DetectorModel::load(const std::string& path) {
     throw BadInput(path, "box_regression section: expected 4 rows of " +
                              std::to_string(w.size() + 1) + " numbers");
   try {
-    return DetectorModel(layout, std::move(w), b, std::move(regression));
+    return DetectorModel(layout, std::move(w), b, std::move(regression), std::move(verifier));
   } catch (const InvalidParams& e) {
     throw BadInput(path, e.what());
   }

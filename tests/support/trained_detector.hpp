@@ -22,9 +22,12 @@ inline std::vector<TrainingFrame> training_frames(int with_person, int empty, un
   return frames;
 }
 
+// No verifier: the tests of the detector's mechanics look at the linear stage (the verifier's
+// own tests turn it on).
 inline DetectorTrainerParams small_training_params() {
   DetectorTrainerParams p;
   p.hard_negative_rounds = 1;
+  p.verifier = false;
   return p;
 }
 
