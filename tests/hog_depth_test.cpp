@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include "orient/detector.hpp"
@@ -117,14 +118,18 @@ TEST(HogDepthDetector, ABoxStaysOnWhatTheBorderLeavesOfAPerson) {
   // without depth on the left: the view leaves a sliver narrower than a side-on body. The box
   // must hug the sliver, not keep the whole window reaching 0.4 m into the empty room (IoU
   // 0.46 and 0.48 with the label's box of the part in view). Frames 32-33 are the first the
-  // shipped model finds: the sliver is 84-90 px wide there (the previous model found it from 69).
+  // shipped model's linear stage finds: the sliver is 84-90 px wide there (the previous model
+  // found it from 69). The verifier, off here, rejects such slivers; the box is the linear
+  // stage's either way.
   sim::ScenarioParams sp;
   sp.name = "walk-square";
   sp.seed = 22;
   sp.frames = 150;
   const auto scenario = sim::Scenario::create(sp);
+  HogDepthDetectorParams linear;
+  linear.use_verifier = false;
   const auto det = HogDepthDetector::create(
-      {}, DetectorModel::load(std::string(ORIENT_SOURCE_DIR) + "/models/detector.model"));
+      linear, DetectorModel::load(std::string(ORIENT_SOURCE_DIR) + "/models/detector.model"));
   for (int frame : {32, 33}) {
     const sim::SimFrame f = scenario->render(frame);
     ASSERT_EQ(f.label.persons.size(), 1u);
@@ -134,6 +139,48 @@ TEST(HogDepthDetector, ABoxStaysOnWhatTheBorderLeavesOfAPerson) {
     ASSERT_EQ(found.size(), 1u) << "frame " << frame;
     EXPECT_GE(iou(found[0].box, label), 0.7) << "frame " << frame;
   }
+}
+
+TEST(HogDepthDetector, TheShippedVerifierFindsMorePeopleAndLessClutterThanTheLinearStage) {
+  // The first frames of the multi-person test folder (a side-on person half behind another,
+  // whom the strict linear stage misses) and of the negatives one (plants, a coat stand).
+  const DetectorModel model =
+      DetectorModel::load(std::string(ORIENT_SOURCE_DIR) + "/models/detector.model");
+  ASSERT_TRUE(model.verifier());
+  HogDepthDetectorParams linear;
+  linear.use_verifier = false;
+  const auto with = HogDepthDetector::create({}, model);
+  const auto without = HogDepthDetector::create(linear, model);
+  const auto run = [](const std::string& name, unsigned seed, const HogDepthDetector& det) {
+    sim::ScenarioParams sp;
+    sp.name = name;
+    sp.seed = seed;
+    sp.frames = 150;
+    const auto scenario = sim::Scenario::create(sp);
+    std::pair<int, int> hits_alarms{0, 0};
+    for (int frame = 0; frame < 14; ++frame) {
+      const sim::SimFrame f = scenario->render(frame);
+      for (const Detection& d : det.detect(f.frame, scenario->camera())) {
+        double best = 0.0;
+        for (const PersonLabel& p : f.label.persons)
+          if (p.bbox) best = std::max(best, iou(d.box, *p.bbox));
+        (best >= 0.5 ? hits_alarms.first : hits_alarms.second) += best >= 0.5 || best < 0.1;
+      }
+    }
+    return hits_alarms;
+  };
+  const auto people_with = run("multi-person", 23, *with);
+  const auto people_without = run("multi-person", 23, *without);
+  EXPECT_GT(people_with.first, people_without.first);
+  EXPECT_LE(people_with.second, people_without.second);
+  EXPECT_LE(run("negatives", 24, *with).second, run("negatives", 24, *without).second);
+
+  // Nothing passes an unreachable verifier threshold; a NaN one is refused.
+  HogDepthDetectorParams strict;
+  strict.verifier_threshold = 1e9;
+  EXPECT_EQ(run("multi-person", 23, *HogDepthDetector::create(strict, model)).first, 0);
+  strict.verifier_threshold = std::nan("");
+  EXPECT_THROW(HogDepthDetector::create(strict, model), InvalidParams);
 }
 
 TEST_F(HogDepthDetectorTest, AnOccluderInFrontDoesNotSetThePersonsDepth) {
