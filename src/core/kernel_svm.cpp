@@ -98,6 +98,18 @@ Projection fit_projection(const std::vector<std::vector<float>>& x, int componen
   return p;
 }
 
+svm_parameter rbf_parameters(int svm_type, double gamma, double c) {
+  svm_parameter param{};
+  param.svm_type = svm_type;
+  param.kernel_type = RBF;
+  param.gamma = gamma;
+  param.C = c;
+  param.eps = 1e-3;
+  param.cache_size = 500;
+  param.shrinking = 1;
+  return param;
+}
+
 svm_problem make_problem(const std::vector<std::vector<float>>& x, std::vector<svm_node>& nodes,
                          std::vector<svm_node*>& rows, std::vector<double>& y) {
   nodes.clear();

@@ -60,6 +60,10 @@ struct Projection {
 Projection fit_projection(const std::vector<std::vector<float>>& x, int components,
                           bool standardise = true);
 
+/// libsvm's parameters for an RBF kernel exp(-gamma |u - v|^2) of type svm_type (C_SVC,
+/// EPSILON_SVR) with cost c: tolerance 1e-3, a 500 MB kernel cache, shrinking on.
+svm_parameter rbf_parameters(int svm_type, double gamma, double c);
+
 /// libsvm's sparse rows over dense samples; `nodes` must outlive the problem.
 svm_problem make_problem(const std::vector<std::vector<float>>& x, std::vector<svm_node>& nodes,
                          std::vector<svm_node*>& rows, std::vector<double>& y);

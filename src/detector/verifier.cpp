@@ -87,15 +87,8 @@ DetectorVerifier fit_verifier(const std::vector<std::vector<float>>& features,
   std::vector<svm_node*> rows;
   std::vector<double> y(labels.begin(), labels.end());
   const svm_problem problem = make_problem(inputs, nodes, rows, y);
-  svm_parameter param{};
-  param.svm_type = C_SVC;
-  param.kernel_type = RBF;
-  param.gamma = options.gamma;
-  param.C = options.c;
-  param.eps = 1e-3;
-  param.cache_size = 500;
-  param.shrinking = 1;
-  const SvmModelPtr m = svm_train_checked(problem, param);
+  const SvmModelPtr m =
+      svm_train_checked(problem, rbf_parameters(C_SVC, options.gamma, options.c));
   // libsvm's first label is the first class it saw: its decision function favours that one.
   const float sign = m->label[0] == 1 ? 1.0f : -1.0f;
   const auto width = static_cast<Eigen::Index>(components) + 1;

@@ -452,15 +452,8 @@ Eigen::Matrix<double, Eigen::Dynamic, 2> sin_cos(const std::vector<double>& r_de
 // libsvm's RBF epsilon-SVRs on every sample; nearly all become support vectors.
 DenseSvrs fit_svrs(const std::vector<std::vector<float>>& zs, const std::vector<double>& rs,
                    double gamma, const HogRegressorParams& params) {
-  svm_parameter param{};
-  param.svm_type = EPSILON_SVR;
-  param.kernel_type = RBF;
-  param.gamma = gamma;
-  param.C = params.svm_c;
+  svm_parameter param = detail::rbf_parameters(EPSILON_SVR, gamma, params.svm_c);
   param.p = params.svr_epsilon;
-  param.eps = 1e-3;
-  param.cache_size = 500;
-  param.shrinking = 1;
   std::vector<svm_node> nodes;
   std::vector<svm_node*> rows;
   std::vector<double> y(zs.size());
