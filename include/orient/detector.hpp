@@ -162,6 +162,7 @@ class DetectorVerifier {
   const Search& search() const;
   std::size_t components() const;       ///< principal components of the HOG features
   std::size_t support_vectors() const;  ///< of the RBF C-SVC
+  /// The library's own view (the model file, the trainer).
   const detail::VerifierData& data() const { return *data_; }
 
  private:
@@ -177,10 +178,10 @@ class DetectorVerifier {
 ///   window 72 96 / cell 8 / block 16 / stride 8 / bins 9
 ///   depth_gain_per_m .. / background_margin_m .. / reference_region l r t b
 ///   occluder_margin_m ..             only when it is on (absent: 0)
-///   payload_bytes N / payload_fnv1a64 H   size and checksum of what follows
-///   libsvm                           then exactly N bytes written by libsvm's svm_save_model
 ///   verifier t m K S gamma rho       only with a verifier: its Search (t, m), K components,
 ///                                    S support vectors, the RBF's gamma and libsvm's rho
+///   payload_bytes N / payload_fnv1a64 H   size and checksum of what follows
+///   libsvm                           then exactly N bytes written by libsvm's svm_save_model
 ///   payload_bytes N / payload_fnv1a64 H / box_regression   then the regression's weights as
 ///                                    text, 4 lines of feature_size + 1 numbers (empty: none)
 ///   ... / verifier_projection        with a verifier: binary32 (little-endian) mean and scale
