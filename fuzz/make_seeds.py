@@ -134,6 +134,27 @@ out("detector_model", "tiny_window.model",
 out("detector_model", "shipped_header.model",
     model("orient-detector", [det_header], [("libsvm", svc), ("box_regression", "")], version=2))
 out("detector_model", "shipped_truncated.model", detector[:4000])
+
+
+def bmodel(magic, header, sections, version):
+    """model() for sections of bytes (the binary ones)."""
+    data = (magic + "\nversion %d\n" % version + "".join(header)).encode()
+    for name, payload in sections:
+        data += b"payload_bytes %d\npayload_fnv1a64 %016x\n%s\n" % (
+            len(payload), fnv(payload), name.encode()) + payload
+    return data
+
+
+# The tiny layout (36 features) with a verifier of 2 components and 2 support vectors.
+f32 = lambda values: b"".join(struct.pack("<f", v) for v in values)
+projection = f32([0.1] * 36 + [1.0] * 36 + [1.0 / 6] * 72)
+verifier_svm = f32([0.7, 0.5, 0.1, -0.1, -0.7, -0.5, -0.1, 0.1])
+out("detector_model", "tiny_verifier.model",
+    bmodel("orient-detector", ["window 8 8\ncell 4\nblock 8\nstride 4\nbins 9\n"
+                               "depth_gain_per_m 150\nbackground_margin_m 0.5\n"
+                               "reference_region 0.3 0.7 0.25 0.75\nverifier -0.6 2 2 2 0.05 0.1\n"],
+           [("libsvm", svc.encode()), ("box_regression", b""),
+            ("verifier_projection", projection), ("verifier_svm", verifier_svm)], version=2))
 with open(os.path.join(ROOT, "models", "orientation.model"), "rb") as f:
     orientation = f.read(6000)
 out("orientation_model", "hog_truncated.model", orientation)
