@@ -66,6 +66,30 @@ TEST(CliDetect, WritesOneValidLinePerFrame) {
   }
 }
 
+TEST(CliTrainDetector, TrainsTheLinearStageThenFitsOnlyAVerifier) {
+  TempDir tmp;
+  const fs::path ds = tiny_folder(tmp.path());
+  const fs::path linear = tmp.path() / "linear.model", verified = tmp.path() / "verified.model";
+  const CliRun a = run_cli(tmp.path(), {"--quiet", "train-detector", ds.string(), "--rounds", "0",
+                                        "--no-verifier", "--out", linear.string()});
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_NE(a.out.find("support vectors:"), std::string::npos);
+  EXPECT_EQ(a.out.find("verifier:"), std::string::npos);
+  EXPECT_EQ(read_file(linear).find("\nverifier "), std::string::npos);
+
+  const CliRun b = run_cli(tmp.path(), {"--quiet", "train-detector", ds.string(), "--verifier-only",
+                                        linear.string(), "--out", verified.string()});
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.out.find("verifier:"), std::string::npos);
+  EXPECT_EQ(b.out.find("support vectors:   "), std::string::npos);  // the SVM is kept, not trained
+  EXPECT_TRUE(fs::exists(verified));
+
+  const CliRun c = run_cli(tmp.path(), {"train-detector", ds.string(), "--verifier-only",
+                                        linear.string(), "--no-verifier", "--out", "x.model"});
+  EXPECT_EQ(c.code, 2);
+  EXPECT_NE(c.err.find("--verifier-only"), std::string::npos);
+}
+
 TEST(CliDetect, CorruptModelIsBadInput) {
   TempDir tmp;
   const fs::path ds = tiny_folder(tmp.path());
