@@ -1,9 +1,7 @@
 #include "detector/verifier.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <optional>
@@ -13,11 +11,10 @@
 
 #include "orient/detector.hpp"
 #include "orient/error.hpp"
+#include "support/temp_dir.hpp"
 
 namespace orient {
 namespace {
-
-namespace fs = std::filesystem;
 
 // Two classes of HOG-sized vectors: each a class centre plus noise, with linear scores that
 // overlap (the verifier must use the features, not only the score).
@@ -79,14 +76,7 @@ TEST(DetectorVerifier, RejectsInputsItCannotUse) {
 
 class VerifierFile : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) /
-           ("verifier_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string path(const std::string& name) const { return tmp_.file(name); }
 
   static DetectorModel model(std::optional<DetectorVerifier> v) {
     const HogDepthLayout layout;
@@ -98,7 +88,7 @@ class VerifierFile : public ::testing::Test {
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   }
 
-  fs::path dir_;
+  test_support::TempDir tmp_;
 };
 
 TEST_F(VerifierFile, IsSavedWithTheModelAndDecidesIdenticallyAfterLoading) {

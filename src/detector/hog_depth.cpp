@@ -46,20 +46,17 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
     for (const Detection& d : all.windows)
       if (d.score >= threshold()) found.push_back(d);
     found = non_max_suppression(std::move(found), params_.nms_iou);
-    if (verifier_) {
-      std::vector<Detection> verified;
-      for (Detection d : found) {
-        d.score = verifier_->decision(all.extras[all.index_of(d.window)].features, d.score);
-        if (d.score >= params_.verifier_threshold) verified.push_back(d);
-      }
-      found = std::move(verified);
-    }
     const Box image{0.0, 0.0, static_cast<double>(depth.width()),
                     static_cast<double>(depth.height())};
     const BoxRegression& regression = model_.box_regression();
-    for (Detection& d : found) {
+    std::vector<Detection> kept;
+    for (Detection d : found) {
       // The window's own sample and features, from scoring (same window, same frame).
       const WindowExtras& x = all.extras[all.index_of(d.window)];
+      if (verifier_) {
+        d.score = verifier_->decision(x.features, d.score);
+        if (d.score < params_.verifier_threshold) continue;
+      }
       if (params_.refine_width && x.silhouette) {
         const double px = d.window.w / params_.layout.window_width_px;
         const auto [first, last] = *x.silhouette;
@@ -73,8 +70,9 @@ class HogDepthDetectorImpl final : public HogDepthDetector {
       if (const auto z =
               detail::torso_surface_depth(depth, camera, d.box, params_.position, near_limit_m))
         d.depth_m = *z;
+      kept.push_back(d);
     }
-    return found;
+    return kept;
   }
 
   std::vector<Detection> score_windows(const DepthFrame& frame,
