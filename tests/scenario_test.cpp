@@ -206,6 +206,30 @@ TEST(Scenario, DeterministicFromTheSeed) {
   EXPECT_GT(cv::norm(fa.frame.depth, fc.frame.depth, cv::NORM_L1), 0.0);
 }
 
+TEST(Scenario, PeopleKeepApart) {
+  // Walkers' paths and standing spots are drawn so that no two people overlap: the floor points
+  // between their hips stay 0.5 m apart (before, 127 of seed 91's 300 frames had a pair nearer
+  // than 0.45 m, some at 0.16 m).
+  for (const auto& [name, seed] :
+       {std::pair{"multi-person", 91u}, {"multi-person", 95u}, {"moving-camera", 44u}}) {
+    SCOPED_TRACE(std::string(name) + " " + std::to_string(seed));
+    auto p = params(name, SensorKind::ideal);
+    p.seed = seed;
+    const auto sc = Scenario::create(p);
+    double nearest = 1e9;
+    for (int i = 0; i < sc->size(); i += 10) {
+      std::vector<Eigen::Vector2d> hips;
+      for (const PersonLabel& l : sc->render(i).label.persons)
+        hips.push_back(0.5 * (l.joints.at("left_hip") + l.joints.at("right_hip")).head<2>());
+      for (std::size_t a = 0; a < hips.size(); ++a)
+        for (std::size_t b = a + 1; b < hips.size(); ++b)
+          nearest = std::min(nearest, (hips[a] - hips[b]).norm());
+    }
+    EXPECT_GE(nearest, 0.5);
+    EXPECT_LT(nearest, 5.0) << "two people in view at once";
+  }
+}
+
 TEST(Scenario, SquareWalkTurnsThroughFourHeadings) {
   const auto sc = Scenario::create(params("walk-square", SensorKind::ideal));
   EXPECT_GT(sc->size(), 400);  // two laps of 8 m at <= 1.3 m/s and 30 fps

@@ -211,38 +211,64 @@ struct Cast {
   std::vector<std::shared_ptr<const Behaviour>> behaviours;
 };
 
-Cast make_cast(std::uint64_t seed, int people, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+// People keep out of each other's way: no two floor points (below the hips) come nearer than
+// this during a clip. Shoulder to shoulder is about 0.45 m; nearer, two bodies would overlap.
+constexpr double kMinSeparationM = 0.5;
+constexpr int kCastDraws = 100;  // behaviours drawn for a person before the cast goes without
+
+std::shared_ptr<const Behaviour> draw_behaviour(const Subject& subject, int kind,
+                                                std::uint64_t seed, std::mt19937_64& rng,
+                                                const Eigen::Vector2d& lo,
+                                                const Eigen::Vector2d& hi) {
+  const Eigen::Vector2d spot(uniform(rng, lo.x(), hi.x()), uniform(rng, lo.y(), hi.y()));
+  if (kind <= 1) {
+    WalkParams wp;
+    wp.speed_mps = uniform(rng, 0.6, 1.5);
+    wp.seed = seed;
+    return make_walk(subject, random_walk_path(lo, hi, 8, rng), wp);
+  }
+  if (kind == 2) {
+    TurningParams tp;
+    tp.floor_xy = spot;
+    tp.start_yaw_deg = uniform(rng, -180, 180);
+    tp.turn_deg = uniform(rng, -360, 360);
+    tp.rate_deg_s = uniform(rng, 30, 120);
+    tp.start_s = uniform(rng, 0.0, 3.0);
+    tp.seed = seed;
+    return make_turning(subject, tp);
+  }
+  StandingParams sp;
+  sp.floor_xy = spot;
+  sp.yaw_deg = uniform(rng, -180, 180);
+  sp.duration_s = 60.0;
+  sp.seed = seed;
+  return make_standing(subject, sp);
+}
+
+// Person k's behaviour is drawn again until it keeps kMinSeparationM from everybody before it
+// over the clip's frames; a person for whom no draw does stays out of the cast.
+Cast make_cast(std::uint64_t seed, int people, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+               int frames, double fps) {
   Cast cast;
   std::mt19937_64 rng(mix(seed, 11));
+  std::vector<std::vector<Eigen::Vector2d>> tracks;  // the cast's floor points, frame by frame
   for (int k = 0; k < people; ++k) {
     auto subject = std::make_shared<const Subject>(subject_for(mix(seed, 100 + k)));
-    std::shared_ptr<const Behaviour> b;
-    const Eigen::Vector2d spot(uniform(rng, lo.x(), hi.x()), uniform(rng, lo.y(), hi.y()));
     const int kind = k == 0 ? 0 : static_cast<int>(uniform(rng, 0.0, 4.0));
-    if (kind <= 1) {
-      WalkParams wp;
-      wp.speed_mps = uniform(rng, 0.6, 1.5);
-      wp.seed = mix(seed, 200 + k);
-      b = make_walk(*subject, random_walk_path(lo, hi, 8, rng), wp);
-    } else if (kind == 2) {
-      TurningParams tp;
-      tp.floor_xy = spot;
-      tp.start_yaw_deg = uniform(rng, -180, 180);
-      tp.turn_deg = uniform(rng, -360, 360);
-      tp.rate_deg_s = uniform(rng, 30, 120);
-      tp.start_s = uniform(rng, 0.0, 3.0);
-      tp.seed = mix(seed, 200 + k);
-      b = make_turning(*subject, tp);
-    } else {
-      StandingParams sp;
-      sp.floor_xy = spot;
-      sp.yaw_deg = uniform(rng, -180, 180);
-      sp.duration_s = 60.0;
-      sp.seed = mix(seed, 200 + k);
-      b = make_standing(*subject, sp);
+    for (int draw = 0; draw < kCastDraws; ++draw) {
+      auto b = draw_behaviour(*subject, kind, mix(seed, 200 + k), rng, lo, hi);
+      std::vector<Eigen::Vector2d> track(static_cast<std::size_t>(frames));
+      bool clear = true;
+      for (int i = 0; i < frames && clear; ++i) {
+        track[i] = b->state(i / fps).floor_xy;
+        for (const auto& other : tracks) clear &= (track[i] - other[i]).norm() >= kMinSeparationM;
+      }
+      if (!clear) continue;
+      cast.subjects.push_back(subject);
+      cast.behaviours.push_back(std::move(b));
+      tracks.push_back(std::move(track));
+      break;
     }
-    cast.subjects.push_back(subject);
-    cast.behaviours.push_back(b);
   }
   return cast;
 }
@@ -254,13 +280,13 @@ std::vector<PersonNow> cast_at(const Cast& cast, double t) {
   return out;
 }
 
-Script multi_person_script(std::uint64_t seed, double fps) {
+Script multi_person_script(std::uint64_t seed, double fps, int frames) {
   std::mt19937_64 rng(mix(seed, 5));
   const int people = 3 + static_cast<int>(uniform(rng, 0.0, 2.0));
   const Eigen::Vector2d lo(-1.6, 1.3), hi(1.6, 4.5);
-  const Cast cast = make_cast(seed, people, lo, hi);
   Script s;
   s.natural_frames = 300;
+  const Cast cast = make_cast(seed, people, lo, hi, frames > 0 ? frames : s.natural_frames, fps);
   s.scene_params = [=](int) { return room_clear_of({{{lo.x(), 2.9}, {hi.x(), 2.9}, 1.7}}); };
   s.snapshot = [=](int i) {
     Snapshot snap;
@@ -271,15 +297,15 @@ Script multi_person_script(std::uint64_t seed, double fps) {
 }
 
 // A robot driving and turning (translation <= 1 m/s, yaw rate <= 60 deg/s) among people.
-Script moving_camera_script(std::uint64_t seed, double fps, bool still) {
+Script moving_camera_script(std::uint64_t seed, double fps, int frames, bool still) {
   std::mt19937_64 rng(mix(seed, 6));
   const Eigen::Vector2d lo(-1.5, 1.8), hi(1.5, 4.5);
-  const Cast cast = make_cast(seed, 2, lo, hi);
   const double ax = uniform(rng, 0.4, 0.8), ay = uniform(rng, 0.2, 0.5);
   const double px = uniform(rng, 7.0, 10.0), py = uniform(rng, 9.0, 12.0);
   const double yaw_amp = uniform(rng, 20.0, 35.0), yaw_period = uniform(rng, 4.0, 6.0);
   Script s;
   s.natural_frames = 300;
+  const Cast cast = make_cast(seed, 2, lo, hi, frames > 0 ? frames : s.natural_frames, fps);
   s.moving_rig = true;
   s.scene_params = [=](int) { return room_clear_of({{{-1.0, 0.0}, {1.0, 0.0}, 1.0}}); };
   s.snapshot = [=](int i) {
@@ -402,8 +428,8 @@ Script make_script(const ScenarioParams& p) {
   if (n == "position-grid") return position_grid_script(p.seed);
   if (n == "walk-square") return pattern_walk_script(p.seed, false, p.fps);
   if (n == "walk-diamond") return pattern_walk_script(p.seed, true, p.fps);
-  if (n == "multi-person") return multi_person_script(p.seed, p.fps);
-  if (n == "moving-camera") return moving_camera_script(p.seed, p.fps, p.still_camera);
+  if (n == "multi-person") return multi_person_script(p.seed, p.fps, p.frames);
+  if (n == "moving-camera") return moving_camera_script(p.seed, p.fps, p.frames, p.still_camera);
   if (n == "gestures") return gestures_script(p.seed);
   if (n == "negatives") return negatives_script();
   return train_script(p.seed, p.pinhole);
