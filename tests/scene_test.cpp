@@ -145,6 +145,27 @@ TEST(BuildScene, WallsAreWithinTheRequestedDistances) {
   }
 }
 
+TEST(BuildScene, WallsStandOutsideTheWalkArea) {
+  SceneParams p;
+  p.open_probability = 0.0;
+  p.walk_area = {Vector2d(-1.6, 1.3), Vector2d(1.6, 4.5)};
+  bool raised = false;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const Scene s = build_scene(p, seed);
+    EXPECT_GE(s.floor_m.max().y(), 4.5 + p.walk_margin_m) << "seed " << seed;
+    EXPECT_LE(s.floor_m.min().x(), -1.6 - p.walk_margin_m) << "seed " << seed;
+    EXPECT_GE(s.floor_m.max().x(), 1.6 + p.walk_margin_m) << "seed " << seed;
+    EXPECT_LE(s.floor_m.max().y(), p.back_wall_max_m);
+    // Without the area the same seed may put the back wall into it (3.5-8 m).
+    SceneParams q = p;
+    q.walk_area.setEmpty();
+    raised |= build_scene(q, seed).floor_m.max().y() < 4.5;
+  }
+  EXPECT_TRUE(raised);
+  p.walk_margin_m = -0.1;
+  EXPECT_THROW(p.validate(), InvalidParams);
+}
+
 TEST(BuildScene, KeepsClearZonesAndTheCameraFree) {
   SceneParams p;
   p.furniture_probability = 1.0;

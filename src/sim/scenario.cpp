@@ -287,7 +287,11 @@ Script multi_person_script(std::uint64_t seed, double fps, int frames) {
   Script s;
   s.natural_frames = 300;
   const Cast cast = make_cast(seed, people, lo, hi, frames > 0 ? frames : s.natural_frames, fps);
-  s.scene_params = [=](int) { return room_clear_of({{{lo.x(), 2.9}, {hi.x(), 2.9}, 1.7}}); };
+  s.scene_params = [=](int) {
+    SceneParams sp = room_clear_of({{{lo.x(), 2.9}, {hi.x(), 2.9}, 1.7}});
+    sp.walk_area = {lo, hi};
+    return sp;
+  };
   s.snapshot = [=](int i) {
     Snapshot snap;
     snap.persons = cast_at(cast, i / fps);
@@ -307,7 +311,11 @@ Script moving_camera_script(std::uint64_t seed, double fps, int frames, bool sti
   s.natural_frames = 300;
   const Cast cast = make_cast(seed, 2, lo, hi, frames > 0 ? frames : s.natural_frames, fps);
   s.moving_rig = true;
-  s.scene_params = [=](int) { return room_clear_of({{{-1.0, 0.0}, {1.0, 0.0}, 1.0}}); };
+  s.scene_params = [=](int) {
+    SceneParams sp = room_clear_of({{{-1.0, 0.0}, {1.0, 0.0}, 1.0}});
+    sp.walk_area = {lo, hi};
+    return sp;
+  };
   s.snapshot = [=](int i) {
     const double t = i / fps, w = 2.0 * kPi;
     Snapshot snap;

@@ -438,13 +438,18 @@ class SceneBuilder {
  private:
   void room() {
     const bool open = rng_.chance(p_.open_probability);
-    auto dist = [&](double lo, double hi) {
-      return open ? rng_.uniform(p_.open_wall_min_m, p_.open_wall_max_m) : rng_.uniform(lo, hi);
+    // A wall's range starts no nearer than `need` (the walk area's side plus its margin).
+    auto dist = [&](double lo, double hi, double need) {
+      if (open) return rng_.uniform(p_.open_wall_min_m, p_.open_wall_max_m);
+      return rng_.uniform(std::max(lo, need), std::max(hi, need));
     };
-    const double back = dist(p_.back_wall_min_m, p_.back_wall_max_m);
-    const double left = dist(p_.side_wall_min_m, p_.side_wall_max_m);
-    const double right = dist(p_.side_wall_min_m, p_.side_wall_max_m);
-    const double rear = dist(p_.rear_wall_min_m, p_.rear_wall_max_m);
+    const Eigen::AlignedBox2d& walk = p_.walk_area;
+    const double m = p_.walk_margin_m;
+    const bool any = !walk.isEmpty();
+    const double back = dist(p_.back_wall_min_m, p_.back_wall_max_m, any ? walk.max().y() + m : 0);
+    const double left = dist(p_.side_wall_min_m, p_.side_wall_max_m, any ? m - walk.min().x() : 0);
+    const double right = dist(p_.side_wall_min_m, p_.side_wall_max_m, any ? walk.max().x() + m : 0);
+    const double rear = dist(p_.rear_wall_min_m, p_.rear_wall_max_m, any ? m - walk.min().y() : 0);
     scene_.floor_m = Eigen::AlignedBox2d(Vector2d(-left, -rear), Vector2d(right, back));
     scene_.ceiling_m = open ? 0.0 : rng_.uniform(p_.ceiling_min_m, p_.ceiling_max_m);
 
@@ -651,6 +656,9 @@ void SceneParams::validate() const {
   require_range(rear_wall_min_m, rear_wall_max_m, "rear_wall_min_m/rear_wall_max_m");
   require_range(ceiling_min_m, ceiling_max_m, "ceiling_min_m/ceiling_max_m");
   require_range(open_wall_min_m, open_wall_max_m, "open_wall_min_m/open_wall_max_m");
+  require((walk_area.isEmpty() || walk_area.sizes().allFinite()) && std::isfinite(walk_margin_m) &&
+              walk_margin_m >= 0.0,
+          "walk_area/walk_margin_m", "must be finite with walk_margin_m >= 0");
   for (const auto& [value, name] : {std::pair{open_probability, "open_probability"},
                                     std::pair{doorway_probability, "doorway_probability"},
                                     std::pair{furniture_probability, "furniture_probability"}})

@@ -76,6 +76,10 @@ struct SceneParams {
 
   /// Floor kept free of furniture and clutter (paths, where people will stand).
   std::vector<ClearZone> keep_clear;
+  /// Floor where people walk (x, y in W; empty = no constraint): each wall's range is raised so
+  /// that the wall stands at least walk_margin_m outside it, so nobody walks into a wall.
+  Eigen::AlignedBox2d walk_area;
+  double walk_margin_m = 0.3;  ///< a body's half depth, with room to spare
   /// Nothing stands within this distance of W's origin (below the camera).
   double camera_clearance_m = 1.2;
 
