@@ -48,8 +48,8 @@ TEST(BoxTracker, FollowsAConstantVelocityBoxWithOneStableId) {
     ASSERT_EQ(tracks.size(), 1u) << "frame " << k;
     if (k == 0) id = tracks[0].id;
     EXPECT_EQ(tracks[0].id, id);
-    EXPECT_EQ(tracks[0].confirmed, k >= 2) << "confirmed after min_hits = 3 detections";
-    EXPECT_EQ(tracks[0].target, k >= 2);
+    EXPECT_TRUE(tracks[0].confirmed) << "in view from the first frame (confirm_at_start)";
+    EXPECT_TRUE(tracks[0].target);
   }
   const Track t = tracker->tracks()[0];
   EXPECT_EQ(t.hits, 60);
@@ -231,9 +231,65 @@ TEST(BoxTracker, TheTargetIsTheLargestConfirmedBox) {
 TEST(BoxTracker, ATentativeTrackThatMissesIsAFalseAlarm) {
   const Camera cam = synth::camera(640, 480);
   const auto tracker = BoxTracker::create({}, cam);
-  EXPECT_EQ(tracker->update({person_at(cam, 0.0, 2.0)}, 0.0).size(), 1u);
-  EXPECT_FALSE(tracker->update({person_at(cam, 0.0, 2.0)}, kDt).at(0).confirmed);
-  EXPECT_TRUE(tracker->update({}, 2 * kDt).empty());
+  for (int k = 0; k < 3; ++k) tracker->update({}, k * kDt);  // past the start
+  EXPECT_EQ(tracker->update({person_at(cam, 0.0, 2.0)}, 3 * kDt).size(), 1u);
+  EXPECT_FALSE(tracker->update({person_at(cam, 0.0, 2.0)}, 4 * kDt).at(0).confirmed);
+  EXPECT_TRUE(tracker->update({}, 5 * kDt).empty());
+}
+
+TEST(BoxTracker, ConfirmsTheTracksOfItsFirstUpdatesAtOnceAsSortDoes) {
+  const Camera cam = synth::camera(640, 480);
+  const auto tracker = BoxTracker::create({}, cam);
+  const Detection a = person_at(cam, -0.8, 2.5), b = person_at(cam, 0.8, 2.5);
+  const Detection c = person_at(cam, 0.0, 3.5);
+  // In the first min_hits = 3 updates a new track is confirmed by its first detection.
+  std::vector<Track> tracks = tracker->update({a}, 0.0);
+  ASSERT_EQ(tracks.size(), 1u);
+  EXPECT_TRUE(tracks[0].confirmed);
+  tracks = tracker->update({a, b}, kDt);
+  ASSERT_EQ(tracks.size(), 2u);
+  EXPECT_TRUE(tracks[0].confirmed && tracks[1].confirmed);
+  // Later a newcomer needs its 3 detections.
+  for (int k = 2; k < 5; ++k) tracker->update({a, b}, k * kDt);
+  for (int k = 5; k < 8; ++k) {
+    tracks = tracker->update({a, b, c}, k * kDt);
+    ASSERT_EQ(tracks.size(), 3u);
+    EXPECT_EQ(tracks[2].confirmed, k == 7) << "frame " << k;
+  }
+  // Confirmed at the start is not yet proven: missed before its 3rd detection, it is dropped.
+  tracker->reset();
+  tracker->update({a}, 0.0);
+  EXPECT_TRUE(tracker->update({}, kDt).empty());
+  // Off: the first frame's people wait for their 3 detections too.
+  BoxTrackerParams p;
+  p.confirm_at_start = false;
+  EXPECT_FALSE(BoxTracker::create(p, cam)->update({a}, 0.0).at(0).confirmed);
+}
+
+TEST(BoxTracker, HidesACoastingTrackBehindSomebodySeenInFrontOfIt) {
+  // Somebody at 3.5 m stands behind somebody at 1.5 m whose box covers theirs; then the detector
+  // loses the far one. Without a frame the depth tests cannot tell; the boxes can.
+  const Camera cam = synth::camera(640, 480);
+  const Detection far = person_at(cam, 0.0, 3.5), near = person_at(cam, 0.0, 1.5);
+  for (const double cover : {0.5, 0.0}) {
+    BoxTrackerParams p;
+    p.hidden_cover = cover;
+    const auto tracker = BoxTracker::create(p, cam);
+    for (int k = 0; k < 10; ++k) tracker->update({near, far}, k * kDt);
+    const int far_id = tracker->tracks().at(1).id;
+    const std::vector<Track> tracks = tracker->update({near}, 10 * kDt);
+    const Track* t = find(tracks, far_id);
+    ASSERT_NE(t, nullptr) << "kept for its id";
+    EXPECT_EQ(t->hidden, cover > 0.0) << "hidden_cover " << cover;
+  }
+  // The near one coasting in front of the far one is not hidden by it (a smaller box).
+  const auto tracker = BoxTracker::create({}, cam);
+  for (int k = 0; k < 10; ++k) tracker->update({near, far}, k * kDt);
+  const int near_id = tracker->tracks().at(0).id;
+  EXPECT_FALSE(find(tracker->update({far}, 10 * kDt), near_id)->hidden);
+  BoxTrackerParams bad;
+  bad.hidden_cover = 1.5;
+  EXPECT_THROW(BoxTracker::create(bad, cam), InvalidParams);
 }
 
 TEST(BoxTracker, EqualOrBackwardTimestampsNeverGiveNaN) {
@@ -251,7 +307,7 @@ TEST(BoxTracker, EqualOrBackwardTimestampsNeverGiveNaN) {
   tracks = tracker->update({person_at(cam, 0.0, 2.0)}, 0.0);
   ASSERT_EQ(tracks.size(), 1u);
   EXPECT_GT(tracks[0].id, id);
-  EXPECT_FALSE(tracks[0].confirmed);
+  EXPECT_TRUE(tracks[0].confirmed) << "the new recording's first update";
   EXPECT_TRUE(tracks[0].position_m.allFinite());
   // A long gap: the old track is stale and replaced, nothing explodes.
   tracks = tracker->update({person_at(cam, 0.0, 2.0)}, 1000.0);

@@ -29,10 +29,11 @@ TEST(Pipeline, TracksAndOrientsTheWalker) {
   const auto pipeline =
       Pipeline::create({}, camera, DetectorModel::load(kModels + "detector.model"),
                        load_orientation_model(kModels + "orientation.model"));
-  int oriented = 0, close = 0;
+  int oriented = 0, close = 0, last_id = 0;
   for (int i = kFirst; i < kFirst + 40; ++i) {
     const sim::SimFrame f = scenario->render(i);
     const PipelineStep step = pipeline->process(f.frame);
+    for (const PersonEstimate& p : step.result.persons) last_id = std::max(last_id, p.track_id);
     EXPECT_EQ(step.result.frame, f.frame.number);
     EXPECT_GE(step.timings.total_ms, step.timings.detector_ms);
     for (const PersonEstimate& p : step.result.persons) {
@@ -45,8 +46,10 @@ TEST(Pipeline, TracksAndOrientsTheWalker) {
   EXPECT_GE(oriented, 25);
   EXPECT_GE(close, oriented * 3 / 4) << "most estimates within 30 degrees of the truth";
   pipeline->reset();
-  EXPECT_TRUE(pipeline->process(scenario->render(kFirst).frame).result.persons.empty())
-      << "after reset a track needs its hits again";
+  const auto again = pipeline->process(scenario->render(kFirst).frame).result.persons;
+  ASSERT_FALSE(again.empty()) << "a recording's first frame reports its people";
+  for (const PersonEstimate& p : again)
+    EXPECT_GT(p.track_id, last_id) << "after reset the tracks start afresh";
 }
 
 TEST(Pipeline, WithoutARegressorOnlyBoxesAndPositions) {

@@ -59,6 +59,11 @@ struct BoxTrackerParams {
   /// A track is confirmed after this many detections (a tentative track that misses once is
   /// dropped).
   int min_hits = 3;
+  /// In the tracker's first min_hits updates (since creation or reset()) no history can show
+  /// min_hits detections yet: a track started then is confirmed at once, as in SORT (Bewley et
+  /// al., ICIP 2016), so that the people in view from the first frame are reported from it. It
+  /// is still dropped if it misses before its min_hits-th detection.
+  bool confirm_at_start = true;
   /// A confirmed track is predicted through missed detections and dropped when none has come
   /// for longer than this, seconds (the 000 document's Fig. 14: the tracker holds the person
   /// when the detector misses).
@@ -76,6 +81,11 @@ struct BoxTrackerParams {
   /// behind something nearer: kept, so the person keeps their id when they come out, but not
   /// reported (Track::hidden) and never the target. 0 reports every coasting track.
   double min_visible_fraction = 0.5;
+  /// A coasting track whose predicted box lies at least this share inside the box of a track a
+  /// detection updated this frame, at least 0.8 times its height (as near or nearer), is hidden:
+  /// the person has walked behind that one, or it is a ghost of that one whose distance the
+  /// depth tests would take for its own. 0 turns this off.
+  double hidden_cover = 0.5;
   /// A coasting track restarts at a detection no track took that overlaps its box by IoU above
   /// this (keeping its id): the same person after a jump the gate refused, who would otherwise be
   /// reported twice.

@@ -24,6 +24,7 @@ enum : int { kXc, kYc, kDc, kW, kH, kVx, kVy, kVd, kStates };
 constexpr int kMeasured = 5;         // x_c, y_c, d_c, w, h
 constexpr double kMinDepthM = 0.05;  // a prediction that runs through the camera stops here
 constexpr double kVelocityStepS = 0.05;
+constexpr double kHiddenHeightRatio = 0.8;  // hide_behind_seen: "as tall or nearly"
 
 class BoxTrackerImpl final : public BoxTracker {
  public:
@@ -44,6 +45,7 @@ class BoxTrackerImpl final : public BoxTracker {
     if (last_t_ && timestamp_s < *last_t_) reset();
     if (last_t_ && timestamp_s > *last_t_) predict(timestamp_s - *last_t_);
     last_t_ = timestamp_s;
+    ++updates_;
 
     // Stale tracks go before assignment: a filter this uncertain would accept anything.
     tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
@@ -72,7 +74,9 @@ class BoxTrackerImpl final : public BoxTracker {
         t.track.hidden = false;
       } else {
         ++t.track.misses;
-        if (!t.track.confirmed) continue;  // a tentative track that misses was a false alarm
+        // A track that misses before its min_hits-th detection was a false alarm (one confirmed
+        // at the start included).
+        if (t.track.hits < p_.min_hits) continue;
         if (frame && !still_there(t, *frame)) continue;
         t.track.hidden = timestamp_s - t.track.last_detection_s > p_.max_reported_coast_s ||
                          (frame && hidden(t, *frame));
@@ -101,6 +105,7 @@ class BoxTrackerImpl final : public BoxTracker {
       restarted.track.hidden = false;
       t = std::move(restarted);
     }
+    hide_behind_seen(kept, detections);
     for (std::size_t j = 0; j < detections.size(); ++j)
       if (!used[j]) {
         kept.push_back(start(detections[j], timestamp_s));
@@ -124,6 +129,7 @@ class BoxTrackerImpl final : public BoxTracker {
     tracks_.clear();
     published_.clear();
     last_t_.reset();
+    updates_ = 0;
   }
 
  private:
@@ -204,7 +210,7 @@ class BoxTrackerImpl final : public BoxTracker {
     t.age = 1;
     t.hits = 1;
     t.last_detection_s = timestamp_s;
-    t.confirmed = p_.min_hits <= 1;
+    t.confirmed = p_.min_hits <= 1 || (p_.confirm_at_start && updates_ <= p_.min_hits);
     return {KalmanFilter(x, P), t};
   }
 
@@ -232,6 +238,24 @@ class BoxTrackerImpl final : public BoxTracker {
   bool hidden(const Internal& t, const DepthFrame& frame) const {
     return visible_fraction(frame, camera_, box_of(t.kf.state()), position_of(t.kf.state()),
                             p_.position) < p_.min_visible_fraction;
+  }
+
+  // A coasting track whose box lies mostly inside the box of somebody seen this frame, who is as
+  // near or nearer (box as tall or nearly), is behind them or a ghost of them. The depth tests
+  // miss this when the track's distance was measured on that person.
+  void hide_behind_seen(std::vector<Internal>& tracks,
+                        const std::vector<Detection>& detections) const {
+    if (p_.hidden_cover <= 0.0) return;
+    for (Internal& t : tracks) {
+      if (t.track.misses == 0 || t.track.hidden) continue;
+      const Box b = box_of(t.kf.state());
+      t.track.hidden = std::any_of(tracks.begin(), tracks.end(), [&](const Internal& o) {
+        if (o.track.detection < 0) return false;
+        const Box& seen = detections[static_cast<std::size_t>(o.track.detection)].box;
+        return seen.h >= kHiddenHeightRatio * b.h &&
+               intersect(b, seen).area() >= p_.hidden_cover * b.area();
+      });
+    }
   }
 
   Eigen::Vector3d position_of(const Eigen::VectorXd& x) const {
@@ -271,6 +295,7 @@ class BoxTrackerImpl final : public BoxTracker {
   std::vector<Internal> tracks_;
   std::vector<Track> published_;
   std::optional<double> last_t_;
+  int updates_ = 0;  ///< since creation or reset()
   int next_id_ = 1;
 };
 
@@ -292,6 +317,8 @@ void BoxTrackerParams::validate() const {
   require(positive(gate_mahalanobis2), "gate_mahalanobis2", "must be positive");
   require(non_negative(iou_cost_weight), "iou_cost_weight", "must be non-negative");
   require(min_hits >= 1, "min_hits", "must be at least 1");
+  require(std::isfinite(hidden_cover) && hidden_cover >= 0.0 && hidden_cover <= 1.0, "hidden_cover",
+          "must be in [0, 1]");
   require(non_negative(max_missed_time_s), "max_missed_time_s", "must be non-negative");
   require(positive(coast_depth_tolerance_m), "coast_depth_tolerance_m", "must be positive");
   require(non_negative(max_reported_coast_s), "max_reported_coast_s", "must be non-negative");
