@@ -7,12 +7,14 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdint>
 #include <map>
-#include <string>
-#include <vector>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/objdetect.hpp>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "../tests/support/trained_detector.hpp"
 #include "orient/detector.hpp"
@@ -107,46 +109,53 @@ void BM_DetectAndTrack(benchmark::State& state) {
 
 // The shipped models on frames 60-89 of a scenario (Kinect v1 noise, rooms with clutter; the
 // walker is in view by then), cycled: what a robot's frames cost, not a clean synthetic one.
+// multi-person seed 10 shows 2.9 people per frame there, seed 7 3.5 (seed 5's clip, used before
+// people kept apart in the simulator, now shows one).
 struct ScenarioFrames {
   Camera camera;
   std::vector<DepthFrame> frames;
-  static const ScenarioFrames& get(const std::string& name) {
+  static const ScenarioFrames& get(const std::string& name, std::uint64_t seed) {
     cv::setNumThreads(1);
-    static std::map<std::string, ScenarioFrames> cache;
-    auto it = cache.find(name);
+    static std::map<std::pair<std::string, std::uint64_t>, ScenarioFrames> cache;
+    auto it = cache.find({name, seed});
     if (it != cache.end()) return it->second;
     sim::ScenarioParams p;
     p.name = name;
-    p.seed = 5;
+    p.seed = seed;
     p.frames = 90;
     const auto scenario = sim::Scenario::create(p);
     ScenarioFrames f{scenario->camera(), {}};
     for (int i = 60; i < p.frames; ++i) f.frames.push_back(scenario->render(i).frame);
-    return cache.emplace(name, std::move(f)).first->second;
+    return cache.emplace(std::pair{name, seed}, std::move(f)).first->second;
   }
 };
 
 // Detector + tracker, or (orientation) the whole pipeline with the shipped regressor and the
 // orientation trackers (no face cue: these frames have no colour).
-void pipeline_on_scenario(benchmark::State& state, const std::string& name, bool orientation) {
-  const ScenarioFrames& s = ScenarioFrames::get(name);
+void pipeline_on_scenario(benchmark::State& state, const std::string& name, std::uint64_t seed,
+                          bool orientation) {
+  const ScenarioFrames& s = ScenarioFrames::get(name, seed);
   PipelineParams params;
   params.use_face_cue = false;
-  bench::run_pipeline(state, s.camera, s.frames, params,
-                      orientation ? load_orientation_model(bench::kModels + "orientation.model")
-                                  : nullptr);
+  bench::run_pipeline(
+      state, s.camera, s.frames, params,
+      orientation ? load_orientation_model(bench::kModels + "orientation.model") : nullptr);
 }
-BENCHMARK_CAPTURE(pipeline_on_scenario, detect_track_walk_square, std::string("walk-square"), false)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(pipeline_on_scenario, detect_track_multi_person, std::string("multi-person"),
+BENCHMARK_CAPTURE(pipeline_on_scenario, detect_track_walk_square, std::string("walk-square"), 5,
                   false)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(pipeline_on_scenario, detect_track_negatives, std::string("negatives"), false)
+BENCHMARK_CAPTURE(pipeline_on_scenario, detect_track_multi_person, std::string("multi-person"), 10,
+                  false)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(pipeline_on_scenario, whole_pipeline_walk_square, std::string("walk-square"), true)
+BENCHMARK_CAPTURE(pipeline_on_scenario, detect_track_crowd, std::string("multi-person"), 7, false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(pipeline_on_scenario, detect_track_negatives, std::string("negatives"), 5, false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(pipeline_on_scenario, whole_pipeline_walk_square, std::string("walk-square"), 5,
+                  true)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(pipeline_on_scenario, whole_pipeline_multi_person, std::string("multi-person"),
-                  true)
+                  10, true)
     ->Unit(benchmark::kMillisecond);
 
 // The peer: OpenCV's HOG people detector (64x128 window, 1.05 pyramid) on the same frame's
