@@ -142,9 +142,8 @@ TEST(HogDepthDetector, ABoxStaysOnWhatTheBorderLeavesOfAPerson) {
 }
 
 TEST(HogDepthDetector, TheShippedVerifierFindsMorePeopleAndLessClutterThanTheLinearStage) {
-  // The first frames of the multi-person test folder (four people, two of them half behind
-  // another, whom the strict linear stage misses more often) and of the negatives one (plants,
-  // a coat stand).
+  // The first frames of the multi-person test folder (four people, one of them half behind
+  // another) and of the negatives one (plants, a coat stand).
   const DetectorModel model =
       DetectorModel::load(std::string(ORIENT_SOURCE_DIR) + "/models/detector.model");
   ASSERT_TRUE(model.verifier());

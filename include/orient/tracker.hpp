@@ -123,8 +123,9 @@ struct Track {
   int detection = -1;
   double last_detection_s = 0.0;  ///< timestamp of its latest detection
   bool confirmed = false;
-  /// Coasting behind something nearer (BoxTrackerParams::min_visible_fraction) or for longer
-  /// than max_reported_coast_s: kept for its id, not to be reported as seen this frame.
+  /// Coasting behind something nearer (BoxTrackerParams::min_visible_fraction, hidden_cover)
+  /// or for longer than max_reported_coast_s: kept for its id, not to be reported as seen this
+  /// frame.
   bool hidden = false;
   bool target = false;  ///< the largest reported box (the nearest person)
   /// Given as a person this frame: confirmed and not hidden.
