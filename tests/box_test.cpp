@@ -23,6 +23,13 @@ TEST(Box, IntersectAndContain) {
   EXPECT_DOUBLE_EQ(b.cx(), 7.5);
 }
 
+TEST(Box, InsideShareIsTheFirstBoxsAreaInsideTheSecond) {
+  EXPECT_DOUBLE_EQ(inside_share(Box{0, 0, 10, 10}, Box{5, 0, 20, 20}), 0.5);
+  EXPECT_DOUBLE_EQ(inside_share(Box{5, 0, 20, 20}, Box{0, 0, 10, 10}), 0.125);
+  EXPECT_DOUBLE_EQ(inside_share(Box{2, 2, 3, 3}, Box{0, 0, 10, 10}), 1.0);
+  EXPECT_DOUBLE_EQ(inside_share(Box{0, 0, 0, 10}, Box{0, 0, 10, 10}), 0.0);
+}
+
 TEST(Box, RectIsClippedToTheImage) {
   const cv::Rect r = Box{-5.5, 470.2, 20, 30}.to_rect(640, 480);
   EXPECT_EQ(r, cv::Rect(0, 470, 15, 10));

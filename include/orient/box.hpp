@@ -35,6 +35,9 @@ Box intersect(const Box& a, const Box& b);
 /// Intersection over union in [0, 1]; 0 when either box is empty.
 double iou(const Box& a, const Box& b);
 
+/// The share of a's area that lies inside b, in [0, 1]; 0 when a is empty.
+double inside_share(const Box& a, const Box& b);
+
 /// True when the box touches or crosses the border of a width x height image (within margin_px).
 bool touches_border(const Box& b, int width, int height, double margin_px = 1.0);
 /// True when the box touches or crosses the border of `region` (within margin_px), e.g. the

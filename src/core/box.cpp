@@ -26,6 +26,11 @@ double iou(const Box& a, const Box& b) {
   return uni > 0.0 ? inter / uni : 0.0;
 }
 
+double inside_share(const Box& a, const Box& b) {
+  const double area = a.area();
+  return area > 0.0 ? intersect(a, b).area() / area : 0.0;
+}
+
 bool touches_border(const Box& b, int width, int height, double margin_px) {
   return touches_border(b, cv::Rect(0, 0, width, height), margin_px);
 }

@@ -48,10 +48,9 @@ double floor_distance_m(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 // At least min_cover of the box's area inside an ignored truth's box (MatchParams).
 bool on_ignored(const std::vector<EvalTruth>& truths, const Box& box, double min_cover) {
-  const double area = box.area();
-  return area > 0.0 && std::any_of(truths.begin(), truths.end(), [&](const EvalTruth& u) {
-           return u.ignore && u.box && intersect(*u.box, box).area() >= min_cover * area;
-         });
+  return std::any_of(truths.begin(), truths.end(), [&](const EvalTruth& u) {
+    return u.ignore && u.box && inside_share(box, *u.box) >= min_cover;
+  });
 }
 
 }  // namespace

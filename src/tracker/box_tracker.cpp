@@ -252,8 +252,7 @@ class BoxTrackerImpl final : public BoxTracker {
       t.track.hidden = std::any_of(tracks.begin(), tracks.end(), [&](const Internal& o) {
         if (o.track.detection < 0) return false;
         const Box& seen = detections[static_cast<std::size_t>(o.track.detection)].box;
-        return seen.h >= kHiddenHeightRatio * b.h &&
-               intersect(b, seen).area() >= p_.hidden_cover * b.area();
+        return seen.h >= kHiddenHeightRatio * b.h && inside_share(b, seen) >= p_.hidden_cover;
       });
     }
   }
